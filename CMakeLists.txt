@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(navgw VERSION 0.1.0 DESCRIPTION "CAN-bus navigation gateway" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(NAVGW_WERROR "Treat compiler warnings as errors" OFF)
+option(NAVGW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(NAVGW_BUILD_TESTS "Build unit and vcan tests" ON)
+option(NAVGW_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+option(NAVGW_BUILD_FUZZERS "Build libFuzzer targets (clang only)" OFF)
+set(NAVGW_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Directory of the shared real/reference data sets (read in place, never copied)")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
+include(NavgwWarnings)
+include(NavgwSanitizers)
+include(NavgwTesting)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+
+if(NAVGW_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(NAVGW_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+add_subdirectory(can_protocol)
+add_subdirectory(nav)
+add_subdirectory(gateway)
+if(NAVGW_BUILD_TESTS)
+  add_subdirectory(vcan_tests)
+  # The two libraries are pure: no Asio, no sockets, no console output, and neither sees the other.
+  add_test(NAME architecture.pure_libraries
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/CheckPurity.cmake)
+  set_tests_properties(architecture.pure_libraries PROPERTIES LABELS unit)
+endif()

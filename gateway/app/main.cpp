@@ -1,0 +1,25 @@
+// navgw: thin entry point; every subcommand lives in the gateway library.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "navgw/gateway/cli.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"navgw: CAN-bus navigation gateway for land vehicles"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "navgw 0.1.0");
+  navgw::gw::add_port_commands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const navgw::gw::CliError& e) {
+    std::fprintf(stderr, "navgw: error: %s\n", e.what());
+    return e.exit_code();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "navgw: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

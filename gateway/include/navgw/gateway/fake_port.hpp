@@ -1,0 +1,51 @@
+// An in-process CanPort for unit tests of everything above the socket: frames injected by the test are
+// delivered through the io_context exactly like received ones (error frames to the health handler), with
+// the same receive filters a SocketCanPort would apply in the kernel; sent frames are recorded.
+#pragma once
+
+#include <utility>  // before Asio (Boost 1.74 + C++20)
+
+#include <boost/asio/io_context.hpp>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "navgw/gateway/can_port.hpp"
+#include "navgw/gateway/socketcan_port.hpp"
+
+namespace navgw::gw {
+
+class FakeCanPort final : public CanPort {
+ public:
+  FakeCanPort(boost::asio::io_context& io, std::string interface,
+              std::optional<std::vector<IdFilter>> filters = std::nullopt);
+
+  void start(FrameHandler on_frame, HealthHandler on_health) override;
+  SendStatus send(const can::Frame& frame) override;
+  void close() override;
+  [[nodiscard]] const PortCounters& counters() const noexcept override { return counters_; }
+  [[nodiscard]] const std::string& interface_name() const noexcept override { return interface_; }
+
+  // Test controls.
+  void inject(const can::TimedFrame& frame);     // delivered asynchronously, in injection order
+  void inject_health(const HealthEvent& event);  // delivered asynchronously
+  void set_tx_capacity(std::size_t frames) { tx_capacity_ = frames; }  // beyond it sends are dropped
+  [[nodiscard]] const std::vector<can::Frame>& sent() const noexcept { return sent_; }
+
+ private:
+  [[nodiscard]] bool passes_filter(const can::Frame& frame) const noexcept;
+
+  boost::asio::io_context& io_;
+  std::string interface_;
+  std::optional<std::vector<IdFilter>> filters_;
+  FrameHandler on_frame_;
+  HealthHandler on_health_;
+  PortCounters counters_;
+  std::vector<can::Frame> sent_;
+  std::size_t tx_capacity_ = static_cast<std::size_t>(-1);
+  bool closed_ = false;
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
+};
+
+}  // namespace navgw::gw

@@ -1,0 +1,119 @@
+#!/bin/sh
+# navgw set-up and entry points. Idempotent; run as root or as a user with sudo.
+#
+#   ./setup.sh demo    install dependencies, build, and run the demo on vcan (User-Mode Linux if needed)
+#   ./setup.sh test    install dependencies, build with warnings as errors, and run every test: unit tests
+#                      (also under ASan+UBSan with clang), vcan tests in a real kernel, fuzzers for a
+#                      bounded time, and the formatting check
+#   ./setup.sh deps    only install the Debian packages
+#   ./setup.sh build   deps + release build in build/release
+#
+# Environment: NAVGW_JOBS (parallel jobs, default: number of cores), NAVGW_FUZZ_SECONDS (per fuzzer,
+# default 20).
+set -eu
+cd "$(dirname "$0")"
+root=$(pwd)
+jobs=${NAVGW_JOBS:-$(nproc)}
+
+# Build tools and libraries, all Debian packages. Why each library: see README "Dependencies".
+packages="g++ clang clang-format cmake ninja-build pkg-config
+  libboost-dev libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev libsystemd-dev libclang-rt-14-dev
+  can-utils python3 python3-can user-mode-linux kmod iproute2 procps"
+
+step() { printf '\n==> %s\n' "$*"; }
+
+install_deps() {
+  missing=""
+  for p in $packages; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+      missing="$missing $p"
+    fi
+  done
+  if [ -z "$missing" ]; then
+    step "dependencies: all $(echo $packages | wc -w) Debian packages already installed"
+    return
+  fi
+  if [ "$(id -u)" -eq 0 ]; then
+    sudo=""
+  elif command -v sudo >/dev/null 2>&1; then
+    sudo="sudo"
+  else
+    echo "setup.sh: need root or sudo to install:$missing" >&2
+    exit 1
+  fi
+  step "installing Debian packages:$missing"
+  $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -q
+  # shellcheck disable=SC2086
+  $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $missing
+}
+
+configure_build() {  # dir, extra cmake args...
+  dir=$1
+  shift
+  cmake -S "$root" -B "$dir" -G Ninja "$@" >"$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
+  cmake --build "$dir" -j "$jobs"
+}
+
+build_release() {
+  mkdir -p build
+  step "building build/release (g++, warnings as errors)"
+  configure_build build/release -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=g++ -DNAVGW_WERROR=ON
+}
+
+check_format() {
+  step "checking formatting (clang-format, .clang-format)"
+  files=$(git ls-files '*.cpp' '*.hpp' 2>/dev/null || find can_protocol nav gateway vcan_tests -name '*.[ch]pp')
+  # shellcheck disable=SC2086
+  clang-format --dry-run --Werror $files
+}
+
+run_tests() {
+  check_format
+  build_release
+  step "unit and vcan tests (build/release)"
+  ctest --test-dir build/release --output-on-failure -j "$jobs" --timeout 600
+  step "building build/asan (clang, ASan+UBSan, warnings as errors)"
+  configure_build build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++ -DNAVGW_WERROR=ON \
+    -DNAVGW_SANITIZE=ON -DNAVGW_BUILD_BENCHMARKS=OFF
+  step "unit tests under ASan+UBSan"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build/asan --output-on-failure -j "$jobs" -L unit --timeout 900
+  step "fuzzers (clang libFuzzer), ${NAVGW_FUZZ_SECONDS:-20} s each"
+  configure_build build/fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+    -DNAVGW_BUILD_FUZZERS=ON -DNAVGW_BUILD_TESTS=OFF -DNAVGW_BUILD_BENCHMARKS=OFF
+  for fuzzer in $(find build/fuzz -type f -name 'fuzz_*' -perm -u+x | sort); do
+    name=$(basename "$fuzzer")
+    corpus_seed="$root/can_protocol/fuzz/corpus/${name#fuzz_}"
+    work="build/fuzz/corpus-$name"
+    mkdir -p "$work"
+    step "fuzzing $name"
+    seeds=""
+    [ -d "$corpus_seed" ] && seeds=$corpus_seed
+    # shellcheck disable=SC2086
+    if ! "$fuzzer" -max_total_time="${NAVGW_FUZZ_SECONDS:-20}" -print_final_stats=1 \
+         -artifact_prefix="build/fuzz/$name-" "$work" $seeds >"build/fuzz/$name.log" 2>&1; then
+      tail -n 60 "build/fuzz/$name.log"
+      echo "setup.sh: $name found a failure; add the artifact to $corpus_seed as a regression input" >&2
+      exit 1
+    fi
+    tail -n 4 "build/fuzz/$name.log"
+  done
+  step "all tests passed"
+}
+
+case "${1:-}" in
+  deps) install_deps ;;
+  build) install_deps; build_release ;;
+  demo)
+    install_deps
+    build_release
+    step "demo: navgw on vcan0 (real kernel SocketCAN; User-Mode Linux when this kernel has no CAN)"
+    vcan_tests/vcan_run.sh --timeout 120 -- build/release/gateway/navgw port demo
+    ;;
+  test) install_deps; run_tests ;;
+  *)
+    sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'
+    exit 2
+    ;;
+esac
