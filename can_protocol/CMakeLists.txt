@@ -1,6 +1,18 @@
 # can_protocol: pure C++ library (no sockets, no Asio, no console output, no Eigen).
 add_library(can_protocol
   src/frame_text.cpp
+  src/e2e_dbc.cpp
+  src/dbc.cpp
+  src/dbc_lexer.cpp
+  src/dbc_parser.cpp
+  src/dbc_builder.cpp
+  src/dbc_lint.cpp
+  src/dbc_writer.cpp
+  src/candump.cpp
+  src/e2e.cpp
+  src/timing.cpp
+  src/bits.cpp
+  src/codec.cpp
 )
 add_library(navgw::can_protocol ALIAS can_protocol)
 target_include_directories(can_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -10,5 +22,30 @@ if(NAVGW_BUILD_TESTS)
   navgw_add_gtest(can_protocol_tests
     SOURCES
       tests/frame_text_test.cpp
+      tests/dbc_parser_test.cpp
+      tests/dbc_errors_test.cpp
+      tests/dbc_lint_test.cpp
+      tests/dbc_writer_test.cpp
+      tests/dbc_fuzz_corpus_test.cpp
+      tests/candump_test.cpp
+      tests/e2e_test.cpp
+      tests/timing_test.cpp
+      tests/bits_test.cpp
+      tests/codec_test.cpp
     LIBS navgw::can_protocol)
+endif()
+
+if(NAVGW_BUILD_BENCHMARKS)
+  navgw_add_benchmark(can_protocol_bench
+    SOURCES
+      bench/candump_bench.cpp
+    LIBS navgw::can_protocol)
+  navgw_add_benchmark(codec_bench
+    SOURCES
+      bench/codec_bench.cpp
+    LIBS navgw::can_protocol)
+endif()
+
+if(NAVGW_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
