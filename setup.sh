@@ -74,17 +74,27 @@ run_tests() {
   step "unit and vcan tests (build/release)"
   ctest --test-dir build/release --output-on-failure -j "$jobs" --timeout 600
   step "building build/asan (clang, ASan+UBSan, warnings as errors)"
-  configure_build build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++ -DNAVGW_WERROR=ON \
-    -DNAVGW_SANITIZE=ON -DNAVGW_BUILD_BENCHMARKS=OFF
+  # -O1 with line tables: the sanitizers find the same faults and report source lines, the physics tests
+  # stay fast, and the build takes far less time than a debug one.
+  cmake -S "$root" -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Release \
+    "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -gline-tables-only -DNDEBUG" -DCMAKE_CXX_COMPILER=clang++ -DNAVGW_WERROR=ON \
+    -DNAVGW_SANITIZE=ON -DNAVGW_BUILD_BENCHMARKS=OFF >build/asan.configure.log 2>&1 \
+    || { cat build/asan.configure.log; exit 1; }
+  cmake --build build/asan -j "$jobs"
   step "unit tests under ASan+UBSan"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build/asan --output-on-failure -j "$jobs" -L unit --timeout 900
   step "fuzzers (clang libFuzzer), ${NAVGW_FUZZ_SECONDS:-20} s each"
-  configure_build build/fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-    -DNAVGW_BUILD_FUZZERS=ON -DNAVGW_BUILD_TESTS=OFF -DNAVGW_BUILD_BENCHMARKS=OFF
-  for fuzzer in $(find build/fuzz -type f -name 'fuzz_*' -perm -u+x | sort); do
-    name=$(basename "$fuzzer")
-    corpus_seed="$root/can_protocol/fuzz/corpus/${name#fuzz_}"
+  fuzzers="fuzz_dbc_parser fuzz_candump_reader"
+  cmake -S "$root" -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+    -DNAVGW_BUILD_FUZZERS=ON -DNAVGW_BUILD_TESTS=OFF -DNAVGW_BUILD_BENCHMARKS=OFF >build/fuzz.configure.log 2>&1 \
+    || { cat build/fuzz.configure.log; exit 1; }
+  # shellcheck disable=SC2086
+  cmake --build build/fuzz -j "$jobs" --target $fuzzers
+  for name in $fuzzers; do
+    fuzzer=$(find build/fuzz -type f -name "$name" -perm -u+x | head -n 1)
+    corpus=${name#fuzz_}
+    corpus_seed="$root/can_protocol/fuzz/corpus/${corpus%%_*}"
     work="build/fuzz/corpus-$name"
     mkdir -p "$work"
     step "fuzzing $name"

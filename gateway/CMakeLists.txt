@@ -3,7 +3,31 @@ add_library(navgw_gateway
   src/socketcan_port.cpp
   src/fake_port.cpp
   src/cli_port.cpp
+  src/cli_dbc.cpp
+  src/cli_ins.cpp
+  src/cli_sim.cpp
+  src/ins_offline.cpp
+  src/dbc_commands.cpp
   src/id_list.cpp
+  src/config.cpp
+  src/dr_navigator.cpp
+  src/ins_navigator.cpp
+  src/output.cpp
+  src/pipeline.cpp
+  src/state_file.cpp
+  src/daemon.cpp
+  src/cli_run.cpp
+  src/replay.cpp
+  src/cli_replay.cpp
+  src/text_escape.cpp
+  src/trajectory_io.cpp
+  src/truth_compare.cpp
+  src/summary.cpp
+  src/plots.cpp
+  src/replay_files.cpp
+  src/column_expression.cpp
+  src/log_tools.cpp
+  src/cli_log.cpp
 )
 add_library(navgw::gateway ALIAS navgw_gateway)
 target_include_directories(navgw_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -19,6 +43,25 @@ target_link_libraries(navgw PRIVATE navgw::gateway CLI11::CLI11 navgw::warnings)
 if(NAVGW_BUILD_TESTS)
   navgw_add_gtest(gateway_tests
     SOURCES
+      tests/cli_ins_test.cpp
+      tests/cli_sim_test.cpp
       tests/fake_port_test.cpp
+      tests/ins_navigator_test.cpp
+      tests/cli_dbc_test.cpp
+      tests/config_test.cpp
+      tests/pipeline_test.cpp
+      tests/trajectory_io_test.cpp
+      tests/truth_compare_test.cpp
+      tests/summary_test.cpp
+      tests/plots_test.cpp
+      tests/cli_log_test.cpp
+      tests/replay_files_test.cpp
     LIBS navgw::gateway)
+  # End-to-end tests of the command-line contracts run the real binary.
+  add_dependencies(gateway_tests navgw)
+  target_compile_definitions(gateway_tests PRIVATE NAVGW_BINARY="$<TARGET_FILE:navgw>")
+  add_test(NAME gateway.dbc_decode_cli
+           COMMAND ${CMAKE_COMMAND} -DNAVGW=$<TARGET_FILE:navgw> -DDATA=${NAVGW_SHARED_DATA}
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/dbc_decode_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/dbc_decode_cli.cmake)
+  set_tests_properties(gateway.dbc_decode_cli PROPERTIES LABELS unit)
 endif()

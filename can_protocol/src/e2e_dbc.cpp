@@ -20,8 +20,8 @@ const Signal* find_any(const Message& m, std::string_view a, std::string_view b)
 }
 
 BitLayout layout_of(const Signal& s) noexcept {
-  return {s.start_bit, s.length, s.byte_order == ByteOrder::kLittleEndian ? BitOrder::kIntel : BitOrder::kMotorola,
-          s.is_signed};
+  return {s.start_bit, s.length,
+          s.byte_order == ByteOrder::kLittleEndian ? BitOrder::kIntel : BitOrder::kMotorola, s.is_signed};
 }
 
 }  // namespace
@@ -68,7 +68,8 @@ E2eFromDbc e2e_profile_from_dbc(const Message& message, E2eAlgorithmName fallbac
         p.checksum.algorithm = ChecksumAlgorithm::kCrc8;
         p.checksum.crc = algorithm == E2eAlgorithmName::kH2F ? kCrc8H2F : kCrc8SaeJ1850;
         if (const Attribute* id = message.find_attribute("NavgwE2EDataId")) {
-          if (const auto* v = std::get_if<std::int64_t>(&id->value); v != nullptr && *v >= 0 && *v <= 0xFFFF) {
+          if (const auto* v = std::get_if<std::int64_t>(&id->value);
+              v != nullptr && *v >= 0 && *v <= 0xFFFF) {
             p.checksum.data_id_mode = DataIdMode::kPrependLowHigh;
             p.checksum.data_id = static_cast<std::uint16_t>(*v);
           } else {
@@ -77,9 +78,14 @@ E2eFromDbc e2e_profile_from_dbc(const Message& message, E2eAlgorithmName fallbac
           }
         }
         break;
-      case E2eAlgorithmName::kXor: p.checksum.algorithm = ChecksumAlgorithm::kXor; break;
-      case E2eAlgorithmName::kToyota: p.checksum.algorithm = ChecksumAlgorithm::kToyotaSum; break;
-      case E2eAlgorithmName::kNone: break;
+      case E2eAlgorithmName::kXor:
+        p.checksum.algorithm = ChecksumAlgorithm::kXor;
+        break;
+      case E2eAlgorithmName::kToyota:
+        p.checksum.algorithm = ChecksumAlgorithm::kToyotaSum;
+        break;
+      case E2eAlgorithmName::kNone:
+        break;
     }
   }
   if (counter != nullptr) {

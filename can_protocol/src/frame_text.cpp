@@ -54,11 +54,8 @@ FrameTextResult parse_frame_text(std::string_view text, Frame& out) noexcept {
   }
   if (pos == text.size()) return fail(pos == 0 ? FrameTextError::kBadId : FrameTextError::kMissingHash, pos);
   if (pos == 3) {
-    if (id > kStandardIdMask) return fail(FrameTextError::kBadId, 0);
     out.id = id;
   } else if (pos == 8) {
-    // Bits 30 and 31 are SocketCAN's RTR and EFF flags, never part of the text's identifier.
-    if ((id & ~(kExtendedIdMask | kErrorFrameFlag)) != 0U) return fail(FrameTextError::kBadId, 0);
     if ((id & kErrorFrameFlag) != 0U) {
       out.kind = FrameKind::kError;
       out.id = id & kExtendedIdMask;

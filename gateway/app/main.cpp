@@ -9,7 +9,13 @@ int main(int argc, char** argv) {
   CLI::App app{"navgw: CAN-bus navigation gateway for land vehicles"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "navgw 0.1.0");
+  navgw::gw::add_run_commands(app);
+  navgw::gw::add_replay_commands(app);
   navgw::gw::add_port_commands(app);
+  navgw::gw::add_dbc_commands(app);
+  navgw::gw::add_log_commands(app);
+  navgw::gw::add_ins_commands(app);
+  navgw::gw::add_sim_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

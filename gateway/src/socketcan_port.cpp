@@ -91,8 +91,7 @@ struct SocketCanPort::RxBuffers {
 };
 
 SocketCanPort::SocketCanPort(boost::asio::io_context& io, SocketCanOptions options)
-    : io_(io),
-      options_(std::move(options)),
+    : options_(std::move(options)),
       socket_(io),
       retry_timer_(io),
       link_timer_(io),

@@ -3,7 +3,8 @@
 // simulator, `navgw log encode-csv`, `navgw dbc decode`):
 //   - the checksum is the message's 8-bit, byte-aligned signal named CRC or CHECKSUM;
 //   - the counter is its unsigned integer signal (1..32 bits) named ALIVE or COUNTER;
-//   - the algorithm (for both fields) is the message attribute NavgwE2EChecksum (ENUM "none", "crc8_sae_j1850", "crc8h2f",
+//   - the algorithm (for both fields) is the message attribute NavgwE2EChecksum (ENUM "none",
+//   "crc8_sae_j1850", "crc8h2f",
 //     "xor", "toyota"), else the caller's fallback (e.g. "toyota" for opendbc's Toyota DBCs, which carry
 //     no such attribute);
 //   - CRC algorithms take the message attribute NavgwE2EDataId (INT) as a 16-bit data id, fed to the CRC

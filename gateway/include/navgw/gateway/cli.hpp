@@ -24,4 +24,23 @@ class CliError : public std::runtime_error {
 // `navgw port`: SocketCAN port tools (listen, send, demo) — the port-level demonstration.
 void add_port_commands(CLI::App& app);
 
+// `navgw dbc`: DBC tools (decode candump logs, encode a frame, dump, lint); see dbc_commands.hpp.
+void add_dbc_commands(CLI::App& app);
+
+// `navgw log`: candump log tools (encode-csv, merge); see log_tools.hpp.
+void add_log_commands(CLI::App& app);
+
+// `navgw ins`: offline strapdown INS, IMU.csv + initial state -> NAV.csv; see ins_offline.hpp.
+void add_ins_commands(CLI::App& app);
+
+// `navgw run`: the live gateway daemon; see daemon.hpp.
+void add_run_commands(CLI::App& app);
+
+// `navgw sim`: the vehicle simulator, scenario -> truth CSV + sensor frames as a candump -L log; see
+// cli_sim.cpp.
+void add_sim_commands(CLI::App& app);
+
+// `navgw replay`: the gateway pipeline on a candump log; see replay.hpp.
+void add_replay_commands(CLI::App& app);
+
 }  // namespace navgw::gw

@@ -81,7 +81,6 @@ class SocketCanPort final : public CanPort {
   void arm_retry();
   void on_retry();
 
-  boost::asio::io_context& io_;
   SocketCanOptions options_;
   boost::asio::generic::raw_protocol::socket socket_;
   boost::asio::steady_timer retry_timer_;

@@ -1,0 +1,23 @@
+// `navgw run`: the live gateway. One Boost.Asio event loop on one thread serves every bus: SocketCAN
+// ports with kernel filters for the mapped ids, the pipeline (pipeline.hpp), a timer for the output slots
+// on the kernel's receive clock (CLOCK_REALTIME, the clock of SO_TIMESTAMPNS), SIGINT/SIGTERM for a clean
+// shutdown, systemd notification (READY, WATCHDOG, STATUS) when started by systemd, and a periodic log line
+// of the counters. Interfaces that go down, disappear or report bus-off are reported and reopened by the
+// ports; the loop never exits for them.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "navgw/gateway/config.hpp"
+
+namespace navgw::gw {
+
+struct RunOptions {
+  std::optional<double> duration_s;  // stop after this long (tests, measurements); nullopt: until a signal
+};
+
+// Runs until SIGINT/SIGTERM (or the duration). Returns the process exit status.
+int run_daemon(Config config, const RunOptions& options);
+
+}  // namespace navgw::gw

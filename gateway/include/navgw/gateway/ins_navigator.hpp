@@ -1,0 +1,87 @@
+// The INS navigator (navigation.mode = "ins"): the error-state EKF of nav/ekf.hpp on a full 6-axis IMU,
+// aided by wheel odometry (forward speed + non-holonomic constraints), ZUPT/ZARU at standstill,
+// barometric height, magnetic heading and GNSS. A car's ESC cluster (yaw rate + two accelerations) is not
+// enough for the 3-D mechanization: with only an ESC the pipeline keeps DeadReckoningNavigator, and
+// on_esc() here is ignored.
+//
+// Life cycle: the filter starts at the first standstill (stationary detector and wheels agree) once a
+// position is known (configured, or the latest GNSS fix): coarse levelling from the mean specific force,
+// heading from the magnetometer when configured, else from the configuration; fine alignment follows in
+// the filter (ZUPT/ZARU at rest, GNSS velocity when driving). Mode: kInitialising before that, kAligning
+// while at rest before the first motion, kNavigating with GNSS used in the last 3 s, kDeadReckoning
+// otherwise, kInvalid on a numerical fault or an IMU timeout.
+#pragma once
+
+#include <array>
+#include <optional>
+
+#include "navgw/gateway/navigator.hpp"
+#include "navgw/nav/alignment.hpp"
+#include "navgw/nav/ekf.hpp"
+#include "navgw/nav/odometry.hpp"
+
+namespace navgw::gw {
+
+struct InsNavigatorConfig {
+  nav::EkfConfig ekf;
+  nav::OdometryConfig odometry;
+  double speed_scale = 1.0;  // converts the wheel signal unit to the odometer's input unit
+  std::optional<nav::Geodetic> initial_position;  // nullopt: the first GNSS fix
+  double initial_heading_rad = 0.0;
+  double initial_heading_sigma_rad = 0.1;
+  bool heading_from_magnetometer = false;  // coarse heading and updates from the magnetometer
+  double declination_rad = 0.0;
+  bool has_baro = false;
+  double gnss_horizontal_sigma_m = 2.0;  // per axis, for fixes without an accuracy signal
+  double gnss_vertical_sigma_m = 4.0;
+  double gnss_velocity_sigma_mps = 0.1;
+};
+
+class InsNavigator final : public Navigator {
+ public:
+  explicit InsNavigator(const InsNavigatorConfig& config);
+
+  void on_imu(const nav::ImuSample& sample) override;
+  void on_esc(const EscSample& sample) override;
+  void on_wheels(const WheelSample& sample) override;
+  void on_gear(double t_s, nav::Gear gear) override;
+  void on_steering(double t_s, double road_wheel_angle_rad) override;
+  void on_baro(double t_s, double pressure_pa) override;
+  void on_mag(double t_s, const nav::Vec3& field_b) override;
+  void on_gnss(const GnssSample& sample) override;
+  void on_timeouts(double t_s, std::uint8_t timed_out) override;
+  void fill(double t_s, Solution& out) const override;
+
+  [[nodiscard]] const nav::Ekf& ekf() const noexcept { return ekf_; }
+
+ private:
+  void initialize(double t_s, const nav::StationaryStatus& rest);
+  void mark_used(std::uint8_t sensor, double t_s);
+  void note(const nav::UpdateResult& r, std::uint8_t rejected_event);
+
+  InsNavigatorConfig config_;
+  nav::Ekf ekf_;
+  nav::StationaryDetector detector_;
+  nav::WheelOdometer odometer_;
+  nav::OdometryOutput odo_{};
+  bool have_odo_ = false;
+  double wheels_moving_at_s_ = -1e9;
+  double max_wheel_mps_ = 0.0;
+  nav::Gear gear_ = nav::Gear::kUnknown;
+  std::optional<double> steering_rad_;
+  double last_imu_t_s_ = -1.0;
+  bool stationary_ = false;
+  bool moved_ = false;
+  std::optional<nav::Geodetic> fix_;
+  double last_gnss_t_s_ = -1e9;
+  std::optional<double> baro_height_m_;
+  std::optional<double> mag_heading_rad_;
+  double start_t_s_ = 0.0;
+  double distance_m_ = 0.0;
+  double last_wheel_t_s_ = -1.0;
+  std::array<double, 8> used_at_s_{};
+  std::uint8_t timed_out_ = 0;
+  std::uint8_t events_ = 0;
+};
+
+}  // namespace navgw::gw

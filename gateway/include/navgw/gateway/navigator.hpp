@@ -1,0 +1,62 @@
+// The navigator: what turns mapped sensor measurements into a Solution. The pipeline calls the on_*
+// functions in time order with measurements already in SI units and in the vehicle frame (x forward,
+// y right, z down; the IMU mounting rotation and the signs of the configuration applied), times in seconds
+// of the pipeline's time base. Implementations: DeadReckoningNavigator (dr_navigator.hpp); the Kalman
+// fusion plugs in here too.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "navgw/gateway/solution.hpp"
+#include "navgw/nav/odometry.hpp"
+#include "navgw/nav/types.hpp"
+
+namespace navgw::gw {
+
+struct EscSample {
+  double t_s = 0.0;
+  double yaw_rate_radps = 0.0;  // about vehicle z (down), instantaneous
+  std::optional<double> accel_x_mps2;
+  std::optional<double> accel_y_mps2;
+};
+
+struct WheelSample {
+  double t_s = 0.0;
+  std::array<double, nav::kWheelCount> speed{};         // m/s (signed or magnitude) or rad/s, per config
+  std::array<std::uint32_t, nav::kWheelCount> ticks{};  // tick counters
+  std::array<bool, nav::kWheelCount> valid{};
+  std::array<std::optional<bool>, nav::kWheelCount> backwards;  // per-wheel direction signals, if mapped
+};
+
+struct GnssSample {
+  double t_s = 0.0;
+  double lat_rad = 0.0;
+  double lon_rad = 0.0;
+  std::optional<double> h_m;
+  std::optional<nav::Vec3> v_eb_n_mps;
+};
+
+class Navigator {
+ public:
+  Navigator() = default;
+  Navigator(const Navigator&) = delete;
+  Navigator& operator=(const Navigator&) = delete;
+  virtual ~Navigator() = default;
+
+  virtual void on_imu(const nav::ImuSample& sample) = 0;  // mean rates over the interval ending at t_s
+  virtual void on_esc(const EscSample& sample) = 0;
+  virtual void on_wheels(const WheelSample& sample) = 0;
+  virtual void on_gear(double t_s, nav::Gear gear) = 0;
+  virtual void on_steering(double t_s, double road_wheel_angle_rad) = 0;  // bicycle-model angle, + right
+  virtual void on_baro(double t_s, double pressure_pa) = 0;
+  virtual void on_mag(double t_s, const nav::Vec3& field_b) = 0;  // calibrated, any unit
+  virtual void on_gnss(const GnssSample& sample) = 0;
+  // Sensors (SensorBit) currently timed out, as the pipeline's monitor sees them.
+  virtual void on_timeouts(double t_s, std::uint8_t timed_out) = 0;
+
+  // The solution as of the latest measurement; `t_s` is the time it is reported for.
+  virtual void fill(double t_s, Solution& out) const = 0;
+};
+
+}  // namespace navgw::gw

@@ -1,0 +1,175 @@
+// `navgw log ...`: candump log tools — encode CSV columns as frames of a DBC message, merge logs in time
+// order. The work is in log_tools.cpp; this file parses arguments and chooses the streams.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "navgw/can/codec.hpp"
+#include "navgw/gateway/cli.hpp"
+#include "navgw/gateway/dbc_commands.hpp"
+#include "navgw/gateway/log_tools.hpp"
+
+namespace navgw::gw {
+namespace {
+
+struct EncodeArgs {
+  std::string dbc;
+  std::string message;
+  std::string csv;
+  std::string time_column = "t";
+  std::vector<std::string> maps;
+  std::string interface = "can0";
+  std::string time_offset = "0";
+  bool e2e = false;
+  std::string checksum = "none";
+  bool saturate = false;
+  std::string out;
+};
+
+struct MergeArgs {
+  std::vector<std::string> inputs;
+  std::vector<std::string> renames;
+  std::string out;
+  int subsecond_digits = 6;
+};
+
+// The output stream: the file `path` (created or truncated), or stdout for "" and "-".
+class Output {
+ public:
+  explicit Output(const std::string& path) : path_(path) {
+    if (path.empty() || path == "-") return;
+    file_.open(path, std::ios::binary | std::ios::trunc);
+    if (!file_) throw CliError(fmt::format("{}: cannot create the file", path));
+  }
+  std::ostream& stream() { return file_.is_open() ? static_cast<std::ostream&>(file_) : std::cout; }
+  void close() {
+    stream().flush();
+    if (file_.is_open()) file_.close();
+    if (!stream()) throw CliError(fmt::format("{}: write error", path_.empty() ? "stdout" : path_));
+  }
+
+ private:
+  std::string path_;
+  std::ofstream file_;
+};
+
+void run_encode(const EncodeArgs& a) {
+  EncodeCsvOptions o;
+  o.message = a.message;
+  o.time_column = a.time_column;
+  for (const std::string& m : a.maps)
+    o.mappings.push_back(parse_signal_mapping(m));
+  o.interface = a.interface;
+  const std::optional<std::int64_t> offset_ns = parse_seconds_ns(a.time_offset);
+  if (!offset_ns) throw CliError(fmt::format("--time-offset '{}': not a number of seconds", a.time_offset));
+  o.time_offset_ns = *offset_ns;
+  o.e2e = a.e2e;
+  o.checksum_fallback = *can::parse_e2e_algorithm(a.checksum);  // CLI::IsMember checked the name
+  o.saturate = a.saturate;
+  o.csv_name = a.csv;
+
+  const can::Codec codec(load_dbc_or_throw(a.dbc));
+  std::ifstream file;
+  if (a.csv != "-") {
+    file.open(a.csv, std::ios::binary);
+    if (!file) throw CliError(fmt::format("{}: cannot open the file", a.csv));
+  }
+  Output out(a.out);
+  const EncodeCsvStats stats = encode_csv(codec, o, a.csv == "-" ? std::cin : file, out.stream());
+  out.close();
+  if (stats.saturated > 0)
+    fmt::print(stderr, "navgw: warning: {} value(s) clamped to their signal's range\n", stats.saturated);
+  fmt::print(stderr, "navgw: {} frame(s) of {} on {}\n", stats.rows, a.message, a.interface);
+}
+
+void run_merge(const MergeArgs& a) {
+  std::vector<InterfaceRename> renames;
+  for (const std::string& r : a.renames)
+    renames.push_back(parse_interface_rename(r));
+  std::vector<std::ifstream> files(a.inputs.size());
+  std::vector<MergeInput> inputs;
+  for (std::size_t i = 0; i < a.inputs.size(); ++i) {
+    if (a.inputs[i] == "-") {
+      inputs.push_back({a.inputs[i], &std::cin});
+      continue;
+    }
+    files[i].open(a.inputs[i], std::ios::binary);
+    if (!files[i]) throw CliError(fmt::format("{}: cannot open the file", a.inputs[i]));
+    inputs.push_back({a.inputs[i], &files[i]});
+  }
+  Output out(a.out);
+  const MergeStats stats = merge_logs(inputs, renames, out.stream(), a.subsecond_digits);
+  out.close();
+  for (const std::string& r : stats.unused_renames)
+    fmt::print(stderr, "navgw: warning: --rename {}: the interface does not occur\n", r);
+  fmt::print(stderr, "navgw: merged {} frame(s) from {} log(s)\n", stats.frames, inputs.size());
+}
+
+}  // namespace
+
+void add_log_commands(CLI::App& app) {
+  CLI::App* log =
+      app.add_subcommand("log", "candump log tools: CSV columns to CAN frames, time-ordered merge");
+  log->require_subcommand(1);
+
+  auto e = std::make_shared<EncodeArgs>();
+  CLI::App* encode = log->add_subcommand(
+      "encode-csv",
+      "Encode each row of a CSV file (header row, then numbers) as one frame of a DBC message, written as "
+      "candump -L lines. Each --map SIGNAL=EXPRESSION computes a signal from the row's columns: + - * / and "
+      "parentheses, numbers, pi, sin cos tan asin acos atan atan2(y,x) sqrt abs deg(x) rad(x), and "
+      "ddt(column) "
+      "(central-difference time derivative). Signals not mapped take their GenSigStartValue or 0.\n"
+      "  navgw log encode-csv --dbc dbc/vehicle_sensors.dbc --message IMU_RATES --csv imu.csv \\\n"
+      "      --map RATE_X='deg(wx)' --map RATE_Y='deg(wy)' --map RATE_Z='deg(wz)' --interface can2 --e2e\n"
+      "  ... --message GNSS_VELOCITY --map GNSS_VEL_N='speed_mps*cos(rad(bearing_deg))' "
+      "--map GNSS_VEL_D='-ddt(alt_m)'");
+  encode->add_option("--dbc", e->dbc, "DBC file")->required();
+  encode->add_option("--message", e->message, "DBC message name")->required();
+  encode->add_option("--csv", e->csv, "CSV file ('-' reads stdin)")->required();
+  encode->add_option("--time-column", e->time_column, "Column of the frame times in seconds (default t)");
+  encode->add_option("--map", e->maps, "SIGNAL=EXPRESSION (repeatable)")->required()->allow_extra_args(false);
+  encode->add_option("--interface", e->interface, "Interface name written in the log (default can0)");
+  encode->add_option("--time-offset", e->time_offset, "Seconds added to every time (default 0)");
+  encode->add_flag(
+      "--e2e", e->e2e,
+      "Fill in the alive counter (0, 1, ...) and checksum as the DBC describes them (e2e_dbc rule: "
+      "CRC/CHECKSUM and ALIVE/COUNTER signals, NavgwE2EChecksum/NavgwE2EDataId attributes)");
+  encode
+      ->add_option(
+          "--checksum", e->checksum,
+          "With --e2e, the algorithm for a message without NavgwE2EChecksum: none (default), toyota, "
+          "xor, crc8_sae_j1850, crc8h2f")
+      ->check(CLI::IsMember({"none", "toyota", "xor", "crc8_sae_j1850", "crc8h2f"}));
+  encode->add_flag("--saturate", e->saturate,
+                   "Clamp values outside a signal's range (counted, with a warning) instead of failing");
+  encode->add_option("--out,-o", e->out, "Output file (default stdout)");
+  encode->callback([e] { run_encode(*e); });
+
+  auto m = std::make_shared<MergeArgs>();
+  CLI::App* merge = log->add_subcommand(
+      "merge",
+      "Merge candump logs into one time-ordered candump -L stream in constant memory; equal times keep the "
+      "order of the inputs. Each input must be time-ordered.\n"
+      "  navgw log merge can.log phone.log --rename phone.log:can0=can2 --out merged.log");
+  merge->add_option("inputs", m->inputs, "candump logs ('-' reads stdin)")->required();
+  merge
+      ->add_option(
+          "--rename", m->renames,
+          "[INPUT:]FROM=TO: rename interface FROM to TO in INPUT (as given) or in every input (repeatable)")
+      ->allow_extra_args(false);
+  merge->add_option("--out,-o", m->out, "Output file (default stdout)");
+  merge
+      ->add_option("--subsecond-digits", m->subsecond_digits,
+                   "Digits after the seconds' point (default 6, up to 9)")
+      ->check(CLI::Range(0, 9));
+  merge->callback([m] { run_merge(*m); });
+}
+
+}  // namespace navgw::gw

@@ -1,0 +1,163 @@
+#include "navgw/gateway/daemon.hpp"
+
+#include <utility>  // before Asio (Boost 1.74 + C++20)
+
+#include <spdlog/spdlog.h>
+#include <systemd/sd-daemon.h>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
+#include <csignal>
+#include <ctime>
+#include <memory>
+#include <vector>
+
+#include "navgw/gateway/pipeline.hpp"
+#include "navgw/gateway/socketcan_port.hpp"
+#include "navgw/gateway/state_file.hpp"
+
+namespace navgw::gw {
+namespace {
+
+std::int64_t realtime_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::string counters_line(const Pipeline& p, const std::vector<std::unique_ptr<SocketCanPort>>& ports) {
+  const PipelineCounters& c = p.counters();
+  std::uint64_t drops = 0, tx_dropped = 0;
+  for (const auto& port : ports) {
+    drops += port->counters().rx_kernel_drops;
+    tx_dropped += port->counters().tx_dropped;
+  }
+  return fmt::format(
+      "rx {} frames ({} used, {} unknown id, {} unmapped); rejected: {} checksum, {} counter, {} length, {} "
+      "range, "
+      "{} invalid; {} timeouts; tx {} frames, {} dropped; kernel rx drops {}; mode {}",
+      c.frames, c.accepted, c.unknown_id, c.unmapped, c.rejected_checksum, c.rejected_counter,
+      c.rejected_length, c.rejected_range, c.rejected_invalid, c.timeouts, p.output_counters().frames,
+      tx_dropped, drops, static_cast<int>(p.solution().mode));
+}
+
+}  // namespace
+
+int run_daemon(Config config, const RunOptions& options) {
+  apply_stored_state(config);
+  Pipeline pipeline(config);
+  for (const std::string& w : pipeline.warnings())
+    spdlog::warn("{}", w);
+
+  boost::asio::io_context io;
+  std::vector<std::unique_ptr<SocketCanPort>> ports;
+  for (std::size_t b = 0; b < pipeline.bus_count(); ++b) {
+    SocketCanOptions o;
+    o.interface = pipeline.bus(b).interface;
+    o.filters = pipeline.receive_filters(b);
+    o.fd_frames = pipeline.bus(b).fd;
+    ports.push_back(std::make_unique<SocketCanPort>(io, o));
+  }
+  SocketCanPort& out_port = *ports[pipeline.output_bus()];
+  std::uint64_t tx_not_sent = 0;
+  const Pipeline::OutputSink sink = [&](std::int64_t, const can::Frame& frame) {
+    const SendStatus s = out_port.send(frame);
+    if (s == SendStatus::kError) ++tx_not_sent;
+  };
+  for (std::size_t b = 0; b < ports.size(); ++b) {
+    const std::string iface = ports[b]->interface_name();
+    ports[b]->start([&pipeline, &sink, b](const can::TimedFrame& f) { pipeline.on_frame(b, f, sink); },
+                    [iface](const HealthEvent& e) {
+                      if (e.kind == HealthKind::kInterfaceUp || e.kind == HealthKind::kReopened) {
+                        spdlog::info("{}", describe(e, iface));
+                      } else {
+                        spdlog::warn("{}", describe(e, iface));
+                      }
+                    });
+  }
+
+  // Output slots are due on the receive clock; the steady timer only measures the wait until the next.
+  boost::asio::steady_timer slot_timer(io);
+  std::function<void()> schedule = [&] {
+    const std::int64_t now = realtime_ns();
+    std::int64_t next = pipeline.next_output_ns();
+    if (next == std::numeric_limits<std::int64_t>::max() || next < now) next = now + 1'000'000;
+    slot_timer.expires_after(std::chrono::nanoseconds(next - now));
+    slot_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (ec) return;
+      std::uint64_t dropped = 0;
+      for (const auto& p : ports)
+        dropped += p->counters().tx_dropped;
+      pipeline.set_tx_dropped(dropped + tx_not_sent);
+      pipeline.advance(realtime_ns(), sink);
+      schedule();
+    });
+  };
+  pipeline.advance(realtime_ns(), sink);
+  schedule();
+
+  boost::asio::steady_timer log_timer(io);
+  std::function<void()> log_tick = [&] {
+    log_timer.expires_after(std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(config.health.log_interval_s)));
+    log_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (ec) return;
+      const std::string line = counters_line(pipeline, ports);
+      spdlog::info("{}", line);
+      sd_notifyf(0, "STATUS=%s", line.c_str());
+      log_tick();
+    });
+  };
+  log_tick();
+
+  // systemd: readiness once every port is open, and the watchdog at half its period.
+  std::uint64_t watchdog_usec = 0;
+  const bool watchdog = sd_watchdog_enabled(0, &watchdog_usec) > 0;
+  boost::asio::steady_timer watchdog_timer(io);
+  std::function<void()> watchdog_tick = [&] {
+    watchdog_timer.expires_after(std::chrono::microseconds(watchdog_usec / 2));
+    watchdog_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (ec) return;
+      sd_notify(0, "WATCHDOG=1");
+      watchdog_tick();
+    });
+  };
+  if (watchdog) watchdog_tick();
+  sd_notify(0, "READY=1");
+  spdlog::info("navgw running on {} bus(es); output on {}", ports.size(), out_port.interface_name());
+
+  boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+  boost::asio::steady_timer stop_timer(io);
+  const auto stop = [&] {
+    sd_notify(0, "STOPPING=1");
+    slot_timer.cancel();
+    log_timer.cancel();
+    watchdog_timer.cancel();
+    stop_timer.cancel();
+    signals.cancel();
+    for (auto& p : ports)
+      p->close();
+  };
+  signals.async_wait([&](const boost::system::error_code& ec, int signo) {
+    if (ec) return;
+    spdlog::info("signal {}: shutting down", signo);
+    stop();
+  });
+  if (options.duration_s) {
+    stop_timer.expires_after(std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(*options.duration_s)));
+    stop_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (!ec) stop();
+    });
+  }
+  io.run();
+  spdlog::info("{}", counters_line(pipeline, ports));
+  if (config.init.state_file && pipeline.solution().mode != NavMode::kInitialising) {
+    write_state(*config.init.state_file, pipeline.solution());
+  }
+  return 0;
+}
+
+}  // namespace navgw::gw

@@ -1,0 +1,421 @@
+#include "navgw/gateway/dr_navigator.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <numbers>
+
+#include "navgw/gateway/config.hpp"
+#include "navgw/nav/earth.hpp"
+#include "navgw/nav/heading.hpp"
+#include "navgw/nav/rotation.hpp"
+
+namespace navgw::gw {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kUsedHoldS = 3.0;         // a sensor counts as "used" for 3 s after its last use (SBG)
+constexpr double kWheelsAtRestMps = 0.01;  // every wheel slower than this: the vehicle stands
+constexpr double kStandardGravityMps2 = 9.80665;
+
+std::size_t bit_index(std::uint8_t bit) noexcept {
+  return static_cast<std::size_t>(std::countr_zero(static_cast<unsigned>(bit)));
+}
+
+double wrap_two_pi(double a) noexcept {
+  const double w = std::fmod(a, 2.0 * std::numbers::pi);
+  return w < 0 ? w + 2.0 * std::numbers::pi : w;
+}
+
+}  // namespace
+
+DeadReckoningNavigator::DeadReckoningNavigator(const DrNavigatorConfig& config)
+    : config_(config), odometer_(config.odometry), detector_(nav::StationaryDetectorConfig{}) {
+  if (config_.initial_position) start(0.0, *config_.initial_position, config_.initial_heading_rad);
+}
+
+void DeadReckoningNavigator::start(double t_s, const nav::Geodetic& position, double heading_rad) {
+  nav::DeadReckoningConfig dc;
+  dc.dimension = config_.has_baro ? nav::DrDimension::k3D : nav::DrDimension::k2D;
+  dc.vertical_source = nav::VerticalSource::kHeight;
+  dc.heading_source = config_.heading;
+  dc.rate_sampling = config_.rate_source == RateSource::kImu ? nav::RateSampling::kIntervalMean
+                                                             : nav::RateSampling::kInstantaneous;
+  dc.declination_rad = config_.declination_rad;
+  dc.compensate_earth_rotation = true;
+  nav::DrInitialState init;
+  init.t_s = t_s;
+  init.heading_rad = heading_rad;
+  init.speed_mps = have_odo_ ? odo_.speed_mps : 0.0;
+  init.origin = position;
+  origin_ = position;
+  dr_.emplace(dc, init);
+  t_start_s_ = t_s;
+  last_distance_m_ = 0.0;
+}
+
+void DeadReckoningNavigator::mark_used(std::uint8_t sensor, double t_s) {
+  used_at_s_[bit_index(sensor)] = t_s;
+}
+
+double DeadReckoningNavigator::bias_sigma_radps() const noexcept {
+  if (bias_sigma_from_rest_radps_) return *bias_sigma_from_rest_radps_;
+  if (config_.odometry_bias) {
+    const nav::OdometryGyroBias e = odo_bias_.estimate();
+    if (e.samples > 0) return std::min(e.sigma_bias_radps, config_.gyro_bias_sigma_radps);
+  }
+  return config_.gyro_bias_sigma_radps;
+}
+
+void DeadReckoningNavigator::on_wheels(const WheelSample& sample) {
+  nav::OdometryInput in;
+  in.t_s = sample.t_s;
+  in.gear = gear_;
+  bool any_backwards = false;
+  for (std::size_t i = 0; i < nav::kWheelCount; ++i) {
+    in.wheel_valid[i] = sample.valid[i];
+    in.wheel_ticks[i] = sample.ticks[i];
+    const bool backwards = sample.backwards[i].value_or(false);
+    any_backwards = any_backwards || backwards;
+    in.wheel_speed[i] = sample.speed[i] * config_.speed_scale * (backwards ? -1.0 : 1.0);
+  }
+  // Direction signals on a magnitude input decide the sign the gear would otherwise give.
+  if (any_backwards && config_.odometry.sign == nav::SpeedSign::kMagnitudeWithGear &&
+      config_.odometry.input == nav::WheelInputKind::kTickCounter) {
+    in.gear = nav::Gear::kReverse;
+  }
+  if (config_.rate_source != RateSource::kNone) in.yaw_rate_radps = omega_radps_.z();
+  in.steering_angle_rad = steering_rad_;
+  if (config_.rate_source != RateSource::kNone) {
+    in.specific_force_x_mps2 = f_mps2_.x();
+    if (levelled_) in.pitch_rad = level_.pitch_rad;
+  }
+  const nav::OdometryOutput out = odometer_.update(in);
+  if (out.has(nav::OdometryFlag::kTimeNotIncreasing)) return;
+  odo_ = out;
+  have_odo_ = out.usable();
+  odo_t_s_ = sample.t_s;
+  if (have_odo_) mark_used(kSensorWheels, sample.t_s);
+  events_ =
+      static_cast<std::uint8_t>((events_ & ~kWheelSlip) | (out.trusted() || !out.usable() ? 0 : kWheelSlip));
+  if (config_.rate_source == RateSource::kNone) step_dr(sample.t_s, std::nullopt, std::nullopt);
+}
+
+void DeadReckoningNavigator::on_imu(const nav::ImuSample& sample) {
+  f_mps2_ = sample.f_ib_b_mps2;
+  mark_used(kSensorImu, sample.t_s);
+  rate_sample(sample.t_s, sample.omega_ib_b_radps, true);
+}
+
+void DeadReckoningNavigator::on_esc(const EscSample& sample) {
+  if (sample.accel_x_mps2) f_mps2_.x() = *sample.accel_x_mps2;
+  if (sample.accel_y_mps2) f_mps2_.y() = *sample.accel_y_mps2;
+  f_mps2_.z() = -kStandardGravityMps2;  // a level vehicle's vertical specific force: the ESC has no z axis
+  mark_used(kSensorEsc, sample.t_s);
+  rate_sample(sample.t_s, nav::Vec3(0.0, 0.0, sample.yaw_rate_radps), false);
+}
+
+void DeadReckoningNavigator::update_standstill(double t_s, bool stationary, const nav::Vec3& omega_radps) {
+  stationary_ = stationary;
+  if (!stationary) {
+    rest_since_s_ = -1.0;
+    return;
+  }
+  if (rest_since_s_ < 0) {
+    rest_since_s_ = t_s;
+    at_rest_.reset();
+  }
+  nav::ImuSample s;
+  s.t_s = t_s;
+  s.omega_ib_b_radps = omega_radps;
+  s.f_ib_b_mps2 = f_mps2_;
+  at_rest_.add(s);
+  if (!config_.standstill_bias || t_s - rest_since_s_ < config_.standstill_min_s || at_rest_.samples() < 20)
+    return;
+  const double lat = dr_ ? origin_.lat_rad : 0.0;
+  const nav::GyroBiasEstimate e = at_rest_.estimate_levelled(lat);
+  if (config_.rate_source == RateSource::kImu) {
+    gyro_bias_radps_ = e.bias_radps;
+    level_ = nav::level_from_specific_force(f_mps2_);
+    levelled_ = true;
+  } else {
+    gyro_bias_radps_.z() = e.bias_radps.z();
+  }
+  bias_sigma_from_rest_radps_ = std::max(e.sigma_radps.z(), 1e-6);
+  bias_time_s_ = t_s;
+}
+
+void DeadReckoningNavigator::rate_sample(double t_s, const nav::Vec3& omega_radps, bool full_triad) {
+  const double dt = last_rate_t_s_ < 0 ? 0.0 : t_s - last_rate_t_s_;
+  if (last_rate_t_s_ >= 0 && dt <= 0) return;
+  last_rate_t_s_ = t_s;
+  double max_wheel = 0.0;
+  for (double s : odo_.wheel_speed_mps)
+    max_wheel = std::max(max_wheel, std::abs(s));
+  const bool wheels_at_rest = have_odo_ && max_wheel < kWheelsAtRestMps;
+  bool stationary = wheels_at_rest;
+  if (full_triad) {
+    nav::ImuSample s{t_s, omega_radps, f_mps2_};
+    stationary =
+        detector_.update(s, have_odo_ ? std::optional<double>(max_wheel) : std::nullopt).stationary &&
+        (wheels_at_rest || !have_odo_);
+  }
+  update_standstill(t_s, stationary, omega_radps);
+
+  // The Earth rate seen by a perfect gyro at this attitude; the biases exclude it (GyroBiasAtRest and the
+  // odometry estimator both remove it), the dead reckoner removes it again from what it is given.
+  const nav::Mat3 C_b_n =
+      nav::dcm_from_euler({level_.roll_rad, level_.pitch_rad, dr_ ? dr_->solution().heading_rad : 0.0});
+  const nav::Vec3 earth_b = C_b_n.transpose() * nav::omega_ie_n(origin_.lat_rad);
+
+  if (config_.odometry_bias && !stationary && have_odo_ && odo_.yaw_rate_radps) {
+    odo_bias_.add(omega_radps.z() - earth_b.z(), *odo_.yaw_rate_radps, odo_.speed_mps, dt);
+    const nav::OdometryGyroBias e = odo_bias_.estimate();
+    // Used only without a standstill estimate, and once the regression has separated bias and speed term.
+    if (!bias_sigma_from_rest_radps_ && e.sigma_bias_radps < 0.5 * config_.gyro_bias_sigma_radps) {
+      gyro_bias_radps_.z() = e.bias_radps;
+      bias_time_s_ = t_s;
+    }
+  }
+  // ZARU: at rest the heading holds; feed the rate a perfect gyro would measure.
+  omega_radps_ = stationary ? earth_b : nav::Vec3(omega_radps - gyro_bias_radps_);
+  if (!full_triad) omega_radps_.x() = omega_radps_.y() = 0.0;
+  events_ = static_cast<std::uint8_t>((events_ & ~(kZuptActive | kZaruActive)) |
+                                      (stationary ? (kZuptActive | kZaruActive) : 0));
+  if (full_triad) {
+    step_dr(t_s, omega_radps_, std::nullopt);
+  } else {
+    step_dr(t_s, std::nullopt, omega_radps_.z());
+  }
+}
+
+void DeadReckoningNavigator::step_dr(double t_s, const std::optional<nav::Vec3>& omega_nb,
+                                     std::optional<double> yaw_rate) {
+  t_last_s_ = std::max(t_last_s_, t_s);
+  if (!dr_) return;
+  nav::DrInput in;
+  in.t_s = t_s;
+  in.speed_mps = have_odo_ ? odo_.speed_mps : 0.0;
+  in.omega_ib_b_radps = omega_nb;
+  in.yaw_rate_radps = yaw_rate;
+  if (have_odo_) in.odometry_yaw_rate_radps = odo_.yaw_rate_radps;
+  in.magnetic_heading_rad = mag_heading_rad_;
+  if (levelled_) {
+    in.roll_rad = level_.roll_rad;
+    in.pitch_rad = level_.pitch_rad;
+  }
+  in.height_m = baro_height_m_;
+  const nav::DrSolution& sol = dr_->step(in);
+  if (sol.has(nav::DrFlag::kTimeNotIncreasing)) return;
+  const double ds = std::abs(sol.distance_m - last_distance_m_);
+  last_distance_m_ = sol.distance_m;
+  distance_abs_m_ += ds;
+  const double t = t_s - std::max(t_start_s_, bias_time_s_);
+  const double sb = bias_sigma_radps();
+  const double sigma_psi =
+      std::sqrt(config_.initial_heading_sigma_rad * config_.initial_heading_sigma_rad + sb * sb * t * t +
+                config_.gyro_arw_radps_per_rthz * config_.gyro_arw_radps_per_rthz * std::max(t, 0.0));
+  cross_track_sigma_m_ += ds * sigma_psi;
+}
+
+void DeadReckoningNavigator::on_gear(double t_s, nav::Gear gear) {
+  gear_ = gear;
+  mark_used(kSensorGear, t_s);
+}
+
+void DeadReckoningNavigator::on_steering(double t_s, double road_wheel_angle_rad) {
+  steering_rad_ = road_wheel_angle_rad;
+  mark_used(kSensorSteering, t_s);
+}
+
+void DeadReckoningNavigator::on_baro(double t_s, double pressure_pa) {
+  if (!config_.has_baro) return;
+  if (!baro_calibrated_) {
+    if (config_.baro_qnh_pa) {
+      altimeter_.set_qnh(*config_.baro_qnh_pa);
+    } else if (config_.baro_standard) {
+      altimeter_.use_standard();
+    } else if (config_.baro_height_change_only) {
+      altimeter_.start_height_change(pressure_pa);
+    } else {
+      if (!dr_) return;  // the reference height is the initial height: wait for the pose
+      altimeter_.calibrate(pressure_pa, origin_.h_m);
+    }
+    baro_calibrated_ = true;
+  }
+  const nav::BaroHeight h = altimeter_.height(pressure_pa);
+  if (!h.ok()) return;
+  baro_height_m_ = h.mode == nav::BaroMode::kHeightChange ? origin_.h_m + h.height_m : h.height_m;
+  mark_used(kSensorBaro, t_s);
+}
+
+void DeadReckoningNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
+  mag_heading_rad_ = nav::magnetic_heading_rad(field_b, level_.roll_rad, level_.pitch_rad);
+  if (config_.heading == nav::HeadingSource::kMagnetometer ||
+      config_.heading == nav::HeadingSource::kGyroSmoothedMagnetic)
+    mark_used(kSensorMag, t_s);
+}
+
+void DeadReckoningNavigator::on_gnss(const GnssSample& sample) {
+  if (dr_) return;  // dead reckoning uses GNSS only to initialise
+  double heading = config_.initial_heading_rad;
+  if (sample.v_eb_n_mps && std::hypot(sample.v_eb_n_mps->x(), sample.v_eb_n_mps->y()) > 2.0) {
+    heading = std::atan2(sample.v_eb_n_mps->y(), sample.v_eb_n_mps->x());  // course over ground
+  }
+  start(sample.t_s, {sample.lat_rad, sample.lon_rad, sample.h_m.value_or(0.0)}, heading);
+  mark_used(kSensorGnss, sample.t_s);
+}
+
+void DeadReckoningNavigator::on_timeouts(double, std::uint8_t timed_out) {
+  timed_out_ = timed_out;
+}
+
+void DeadReckoningNavigator::fill(double t_s, Solution& out) const {
+  out.t_s = t_s;
+  out.timed_out = timed_out_;
+  out.events = events_;
+  out.used = 0;
+  for (std::size_t i = 0; i < used_at_s_.size(); ++i)
+    if (used_at_s_[i] > 0 && t_s - used_at_s_[i] <= kUsedHoldS)
+      out.used |= static_cast<std::uint8_t>(1U << i);
+  out.speed_mps = have_odo_ ? odo_.speed_mps : 0.0;
+  out.rate_x_radps = omega_radps_.x();
+  out.rate_y_radps = omega_radps_.y();
+  out.rate_z_radps = omega_radps_.z();
+  out.accel_x_mps2 = f_mps2_.x();
+  out.accel_y_mps2 = f_mps2_.y();
+  out.accel_z_mps2 = f_mps2_.z();
+  out.gyro_bias_x_radps = gyro_bias_radps_.x();
+  out.gyro_bias_y_radps = gyro_bias_radps_.y();
+  out.gyro_bias_z_radps = gyro_bias_radps_.z();
+  out.roll_rad = level_.roll_rad;
+  out.pitch_rad = level_.pitch_rad;
+  if (!dr_) {
+    out.mode = NavMode::kInitialising;
+    out.valid = 0;
+    return;
+  }
+  const nav::DrSolution& sol = dr_->solution();
+  const nav::Geodetic pos = sol.position.value_or(origin_);
+  out.lat_rad = pos.lat_rad;
+  out.lon_rad = pos.lon_rad;
+  out.h_m = baro_height_m_.value_or(pos.h_m);
+  out.heading_rad = wrap_two_pi(sol.heading_rad);
+  const double cp = std::cos(level_.pitch_rad);
+  out.vn_mps = out.speed_mps * std::cos(sol.heading_rad) * cp;
+  out.ve_mps = out.speed_mps * std::sin(sol.heading_rad) * cp;
+  out.vd_mps = -out.speed_mps * std::sin(level_.pitch_rad);
+  out.distance_m = sol.distance_m;
+  out.dead_reckoning_s = t_s - t_start_s_;
+
+  const double t = t_s - std::max(t_start_s_, bias_time_s_);
+  const double sb = bias_sigma_radps();
+  out.sigma_heading_rad =
+      std::sqrt(config_.initial_heading_sigma_rad * config_.initial_heading_sigma_rad + sb * sb * t * t +
+                config_.gyro_arw_radps_per_rthz * config_.gyro_arw_radps_per_rthz * std::max(t, 0.0));
+  const double along = config_.odometer_scale_sigma * distance_abs_m_;
+  const double sigma_h = std::hypot(along, cross_track_sigma_m_);
+  out.sigma_north_m = out.sigma_east_m = sigma_h / std::numbers::sqrt2;
+  out.sigma_down_m = baro_height_m_ ? 1.0 : 10.0;
+  const double sv = 0.05 + config_.odometer_scale_sigma * std::abs(out.speed_mps);
+  out.sigma_vn_mps = out.sigma_ve_mps =
+      std::hypot(sv, std::abs(out.speed_mps) * out.sigma_heading_rad) / std::numbers::sqrt2;
+  out.sigma_vd_mps = 0.1;
+  out.sigma_roll_rad = out.sigma_pitch_rad = levelled_ ? 0.002 : 0.05;
+
+  const bool wheels_ok = have_odo_ && (timed_out_ & kSensorWheels) == 0;
+  const bool rate_ok =
+      config_.rate_source == RateSource::kNone ||
+      (timed_out_ & (config_.rate_source == RateSource::kImu ? kSensorImu : kSensorEsc)) == 0;
+  out.valid = 0;
+  if (levelled_) out.valid |= kAttitudeValid;
+  if (rate_ok) out.valid |= kHeadingValid;
+  if (wheels_ok) out.valid |= kVelocityValid;
+  if (wheels_ok && rate_ok && sigma_h < config_.max_position_sigma_m) out.valid |= kPositionValid;
+  out.valid |= kAltitudeValid;  // the initial height, or the calibrated barometer
+  if (bias_sigma_from_rest_radps_ || bias_time_s_ > 0) out.valid |= kCalibrationValid;
+  if (levelled_ || bias_sigma_from_rest_radps_) out.valid |= kAlignmentConverged;
+  const bool learning = config_.standstill_bias && stationary_ && !bias_sigma_from_rest_radps_ &&
+                        config_.rate_source != RateSource::kNone;
+  if (!wheels_ok || !rate_ok) {
+    out.mode = NavMode::kInvalid;
+  } else if (learning) {
+    out.mode = NavMode::kAligning;
+  } else {
+    out.mode = NavMode::kDeadReckoning;
+  }
+}
+
+DrNavigatorConfig dr_config_from(const Config& c) {
+  DrNavigatorConfig d;
+  nav::OdometryConfig& o = d.odometry;
+  o.geometry = {c.vehicle.wheelbase_m, c.vehicle.track_front_m, c.vehicle.track_rear_m};
+  for (std::size_t i = 0; i < 4; ++i)
+    o.wheels[i] = {c.vehicle.wheel_radius_m > 0 ? c.vehicle.wheel_radius_m : 0.31, c.vehicle.wheel_scale[i]};
+  o.compensation = c.vehicle.turn_compensation == "axle_average" ? nav::TurnCompensation::kAxleAverage
+                                                                 : nav::TurnCompensation::kLeverArm;
+  o.speed_wheels = c.vehicle.speed_wheels == "front" ? nav::SpeedWheels::kFrontAxle
+                   : c.vehicle.speed_wheels == "all" ? nav::SpeedWheels::kAllFour
+                                                     : nav::SpeedWheels::kRearAxle;
+  if (c.wheels) {
+    const WheelsConfig& w = *c.wheels;
+    o.sign = w.signed_speeds ? nav::SpeedSign::kSigned : nav::SpeedSign::kMagnitudeWithGear;
+    if (w.kind == WheelInput::kTicks) {
+      o.input = nav::WheelInputKind::kTickCounter;
+      o.ticks.width_bits = w.counter_bits;
+      o.ticks.ticks_per_revolution = w.ticks_per_revolution;
+      o.sign = nav::SpeedSign::kMagnitudeWithGear;
+    } else {
+      switch (w.unit) {
+        case SpeedUnit::kKmh:
+          d.speed_scale = 1.0 / 3.6;
+          break;
+        case SpeedUnit::kMps:
+          d.speed_scale = 1.0;
+          break;
+        case SpeedUnit::kMph:
+          d.speed_scale = 0.44704;
+          break;
+        case SpeedUnit::kRpm:
+          d.speed_scale = 2.0 * std::numbers::pi / 60.0;
+          o.input = nav::WheelInputKind::kAngularSpeedRadps;
+          break;
+        case SpeedUnit::kRadps:
+          o.input = nav::WheelInputKind::kAngularSpeedRadps;
+          break;
+      }
+    }
+  }
+  d.rate_source = c.imu ? RateSource::kImu : c.esc ? RateSource::kEsc : RateSource::kNone;
+  switch (c.navigation.heading) {
+    case HeadingSourceConfig::kGyro:
+      d.heading = nav::HeadingSource::kGyro;
+      break;
+    case HeadingSourceConfig::kOdometry:
+      d.heading = nav::HeadingSource::kDifferentialOdometry;
+      break;
+    case HeadingSourceConfig::kMagnetometer:
+      d.heading = nav::HeadingSource::kMagnetometer;
+      break;
+    case HeadingSourceConfig::kGyroMagnetometer:
+      d.heading = nav::HeadingSource::kGyroSmoothedMagnetic;
+      break;
+  }
+  d.standstill_bias = c.navigation.standstill_bias;
+  d.odometry_bias = c.navigation.odometry_bias;
+  if (c.baro) {
+    d.has_baro = true;
+    d.baro_height_change_only = c.baro->mode == BaroModeConfig::kHeightChange;
+    d.baro_standard = c.baro->mode == BaroModeConfig::kStandard;
+    if (c.baro->mode == BaroModeConfig::kQnh) d.baro_qnh_pa = c.baro->qnh_hpa * 100.0;
+  }
+  if (c.mag) d.declination_rad = c.mag->declination_deg * kDeg;
+  if (c.init.source != InitSource::kGnss) {
+    d.initial_position =
+        nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
+  }
+  d.initial_heading_rad = c.init.heading_deg * kDeg;
+  return d;
+}
+
+}  // namespace navgw::gw

@@ -1,0 +1,280 @@
+#include "navgw/gateway/ins_navigator.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <numbers>
+
+#include "navgw/nav/baro.hpp"
+#include "navgw/nav/earth.hpp"
+#include "navgw/nav/heading.hpp"
+#include "navgw/nav/rotation.hpp"
+
+namespace navgw::gw {
+namespace {
+
+constexpr double kUsedHoldS = 3.0;              // a sensor counts as "used" for 3 s after its last use (SBG)
+constexpr double kWheelsAtRestS = 1.0;          // wheels silent this long before a standstill is declared
+constexpr double kAlignedTiltSigmaRad = 0.005;  // fine levelling done (0.3 deg)
+
+std::size_t bit_index(std::uint8_t bit) noexcept {
+  return static_cast<std::size_t>(std::countr_zero(static_cast<unsigned>(bit)));
+}
+
+double wrap_two_pi(double a) noexcept {
+  const double w = std::fmod(a, 2.0 * std::numbers::pi);
+  return w < 0 ? w + 2.0 * std::numbers::pi : w;
+}
+
+}  // namespace
+
+InsNavigator::InsNavigator(const InsNavigatorConfig& config)
+    : config_(config),
+      ekf_(config.ekf),
+      detector_(nav::StationaryDetectorConfig{}),
+      odometer_(config.odometry) {}
+
+void InsNavigator::mark_used(std::uint8_t sensor, double t_s) {
+  used_at_s_[bit_index(sensor)] = t_s;
+}
+
+void InsNavigator::note(const nav::UpdateResult& r, std::uint8_t rejected_event) {
+  events_ = static_cast<std::uint8_t>((events_ & ~rejected_event) | (r.rejected > 0 ? rejected_event : 0));
+}
+
+void InsNavigator::initialize(double t_s, const nav::StationaryStatus& rest) {
+  const nav::Geodetic position = config_.initial_position.value_or(fix_.value_or(nav::Geodetic{}));
+  double heading = config_.initial_heading_rad;
+  double sigma_heading = config_.initial_heading_sigma_rad;
+  if (config_.heading_from_magnetometer && mag_heading_rad_) {
+    heading = *mag_heading_rad_;
+    sigma_heading = config_.ekf.noise.mag_heading_rad;
+  }
+  const nav::CoarseAlignment a =
+      nav::coarse_alignment(rest.mean_f_ib_b_mps2, heading, sigma_heading,
+                            config_.ekf.initial.accel_bias_mps2, rest.std_f_ib_b_mps2.norm() / 10.0);
+  nav::EkfInitialState init;
+  init.nav.t_s = t_s;
+  init.nav.pos = position;
+  init.nav.C_b_n = nav::dcm_from_euler(a.attitude);
+  init.sigma_level_rad = a.sigma_level_rad;
+  init.sigma_heading_rad = a.sigma_heading_rad;
+  if (baro_height_m_) init.baro_bias_m = *baro_height_m_ - position.h_m;
+  ekf_.initialize(init);
+  start_t_s_ = t_s;
+}
+
+void InsNavigator::on_imu(const nav::ImuSample& sample) {
+  if (last_imu_t_s_ >= 0 && !(sample.t_s > last_imu_t_s_)) return;
+  const double t_prev = last_imu_t_s_ < 0 ? sample.t_s - 0.01 : last_imu_t_s_;
+  last_imu_t_s_ = sample.t_s;
+  mark_used(kSensorImu, sample.t_s);
+  const nav::StationaryStatus st =
+      detector_.update(sample, have_odo_ ? std::optional<double>(max_wheel_mps_) : std::nullopt);
+  stationary_ = st.stationary && (!have_odo_ || sample.t_s - wheels_moving_at_s_ > kWheelsAtRestS);
+  if (!ekf_.initialized()) {
+    (void)ekf_.predict(nav::to_increment(sample, t_prev));  // only keeps the latest rates for fill()
+    if (stationary_ && (config_.initial_position || fix_)) initialize(sample.t_s, st);
+    return;
+  }
+  (void)ekf_.predict(nav::to_increment(sample, t_prev));
+  events_ = static_cast<std::uint8_t>(events_ & ~(kZuptActive | kZaruActive));
+  if (stationary_) {
+    (void)ekf_.update_zero_velocity();
+    (void)ekf_.update_zero_rate();
+    events_ |= kZuptActive | kZaruActive;
+  } else {
+    moved_ = true;
+  }
+}
+
+void InsNavigator::on_esc(const EscSample& sample) {
+  mark_used(kSensorEsc, sample.t_s);
+}
+
+void InsNavigator::on_wheels(const WheelSample& sample) {
+  nav::OdometryInput in;
+  in.t_s = sample.t_s;
+  in.gear = gear_;
+  for (std::size_t i = 0; i < nav::kWheelCount; ++i) {
+    in.wheel_valid[i] = sample.valid[i];
+    in.wheel_ticks[i] = sample.ticks[i];
+    const bool backwards = sample.backwards[i].value_or(false);
+    in.wheel_speed[i] = sample.speed[i] * config_.speed_scale * (backwards ? -1.0 : 1.0);
+  }
+  in.steering_angle_rad = steering_rad_;
+  if (ekf_.initialized()) {
+    const nav::Mat3 C_b_v = ekf_.C_b_v();
+    in.yaw_rate_radps = (C_b_v * ekf_.omega_ib_b_radps()).z();
+    in.specific_force_x_mps2 = (C_b_v * ekf_.f_ib_b_mps2()).x();
+    in.pitch_rad = nav::euler_from_dcm(ekf_.state().nav.C_b_n).pitch_rad;
+  }
+  const nav::OdometryOutput out = odometer_.update(in);
+  if (out.has(nav::OdometryFlag::kTimeNotIncreasing)) return;
+  odo_ = out;
+  have_odo_ = out.usable();
+  max_wheel_mps_ = 0.0;
+  for (double s : out.wheel_speed_mps)
+    max_wheel_mps_ = std::max(max_wheel_mps_, std::abs(s));
+  if (max_wheel_mps_ > 0.0) wheels_moving_at_s_ = sample.t_s;
+  if (have_odo_) distance_m_ += out.distance_m;
+  last_wheel_t_s_ = sample.t_s;
+  const bool slip = out.usable() && !out.trusted();
+  events_ = static_cast<std::uint8_t>((events_ & ~kWheelSlip) | (slip ? kWheelSlip : 0));
+  if (!ekf_.initialized() || !have_odo_) return;
+  const nav::UpdateResult r = ekf_.update_odometer(out.speed_mps, out.trusted());
+  note(r, kOdometerRejected);
+  if (r.fused > 0) mark_used(kSensorWheels, sample.t_s);
+}
+
+void InsNavigator::on_gear(double t_s, nav::Gear gear) {
+  gear_ = gear;
+  mark_used(kSensorGear, t_s);
+}
+
+void InsNavigator::on_steering(double t_s, double road_wheel_angle_rad) {
+  steering_rad_ = road_wheel_angle_rad;
+  mark_used(kSensorSteering, t_s);
+}
+
+void InsNavigator::on_baro(double t_s, double pressure_pa) {
+  if (!config_.has_baro) return;
+  const double h = nav::isa_pressure_altitude_m(pressure_pa);
+  if (!std::isfinite(h)) return;
+  baro_height_m_ = h;
+  if (!ekf_.initialized()) return;
+  const nav::UpdateResult r = ekf_.update_baro(h);
+  note(r, kBaroRejected);
+  if (r.fused > 0) mark_used(kSensorBaro, t_s);
+}
+
+void InsNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
+  const nav::Euler e = nav::euler_from_dcm(ekf_.state().nav.C_b_n);
+  const double roll =
+      ekf_.initialized() ? e.roll_rad : nav::level_from_specific_force(ekf_.f_ib_b_mps2()).roll_rad;
+  const double pitch =
+      ekf_.initialized() ? e.pitch_rad : nav::level_from_specific_force(ekf_.f_ib_b_mps2()).pitch_rad;
+  mag_heading_rad_ =
+      nav::true_heading_rad(nav::magnetic_heading_rad(field_b, roll, pitch), config_.declination_rad);
+  if (!config_.heading_from_magnetometer || !ekf_.initialized()) return;
+  const nav::UpdateResult r = ekf_.update_mag_heading(*mag_heading_rad_);
+  note(r, kMagRejected);
+  if (r.fused > 0) mark_used(kSensorMag, t_s);
+}
+
+void InsNavigator::on_gnss(const GnssSample& sample) {
+  const nav::Geodetic pos{sample.lat_rad, sample.lon_rad,
+                          sample.h_m.value_or(fix_ ? fix_->h_m : ekf_.state().nav.pos.h_m)};
+  fix_ = pos;
+  if (!ekf_.initialized()) return;
+  const double sh = config_.gnss_horizontal_sigma_m;
+  // Without a height the vertical component carries no information: a large sigma keeps it harmless.
+  const double sv = sample.h_m ? config_.gnss_vertical_sigma_m : 1e4;
+  nav::UpdateResult r = ekf_.update_gnss_position(pos, nav::Vec3(sh, sh, sv));
+  bool rejected = r.rejected > 0;
+  bool used = r.fused > 0;
+  if (sample.v_eb_n_mps) {
+    r = ekf_.update_gnss_velocity(*sample.v_eb_n_mps, nav::Vec3::Constant(config_.gnss_velocity_sigma_mps));
+    rejected = rejected || r.rejected > 0;
+    used = used || r.fused > 0;
+  }
+  events_ = static_cast<std::uint8_t>((events_ & ~kGnssRejected) | (rejected ? kGnssRejected : 0));
+  if (used) {
+    mark_used(kSensorGnss, sample.t_s);
+    last_gnss_t_s_ = sample.t_s;
+  }
+}
+
+void InsNavigator::on_timeouts(double, std::uint8_t timed_out) {
+  timed_out_ = timed_out;
+}
+
+void InsNavigator::fill(double t_s, Solution& out) const {
+  out.t_s = t_s;
+  out.timed_out = timed_out_;
+  out.events = events_;
+  out.used = 0;
+  for (std::size_t i = 0; i < used_at_s_.size(); ++i)
+    if (used_at_s_[i] > 0 && t_s - used_at_s_[i] <= kUsedHoldS)
+      out.used |= static_cast<std::uint8_t>(1U << i);
+  out.speed_mps = have_odo_ ? odo_.speed_mps * (1.0 + ekf_.state().odo_scale_error) : 0.0;
+  out.distance_m = distance_m_ * (1.0 + ekf_.state().odo_scale_error);
+
+  const nav::Mat3 C_b_v = ekf_.C_b_v();
+  const nav::Vec3 rate_v = C_b_v * ekf_.omega_ib_b_radps();
+  const nav::Vec3 f_v = C_b_v * ekf_.f_ib_b_mps2();
+  out.rate_x_radps = rate_v.x();
+  out.rate_y_radps = rate_v.y();
+  out.rate_z_radps = rate_v.z();
+  out.accel_x_mps2 = f_v.x();
+  out.accel_y_mps2 = f_v.y();
+  out.accel_z_mps2 = f_v.z();
+  if (!ekf_.initialized()) {
+    out.mode = NavMode::kInitialising;
+    out.valid = 0;
+    return;
+  }
+  const nav::EkfState& x = ekf_.state();
+  const nav::EkfVector s = ekf_.sigmas();
+  using namespace nav::ekf;
+  out.lat_rad = x.nav.pos.lat_rad;
+  out.lon_rad = x.nav.pos.lon_rad;
+  out.h_m = x.nav.pos.h_m;
+  out.vn_mps = x.nav.v_eb_n_mps.x();
+  out.ve_mps = x.nav.v_eb_n_mps.y();
+  out.vd_mps = x.nav.v_eb_n_mps.z();
+  // The vehicle's attitude: the IMU's with the estimated mounting removed, C_v_n = C_b_n C_v_b.
+  const nav::Euler e = nav::euler_from_dcm(x.nav.C_b_n * C_b_v.transpose());
+  out.roll_rad = e.roll_rad;
+  out.pitch_rad = e.pitch_rad;
+  out.heading_rad = wrap_two_pi(e.yaw_rad);
+  out.sigma_north_m = s(kPos);
+  out.sigma_east_m = s(kPos + 1);
+  out.sigma_down_m = s(kPos + 2);
+  out.sigma_vn_mps = s(kVel);
+  out.sigma_ve_mps = s(kVel + 1);
+  out.sigma_vd_mps = s(kVel + 2);
+  // dpsi is resolved in NED: north/east tilt errors map to roll/pitch through the heading.
+  const double ch = std::cos(e.yaw_rad), sh = std::sin(e.yaw_rad);
+  const nav::Mat3 Pa = ekf_.covariance().block<3, 3>(kAtt, kAtt);
+  const double var_roll = ch * ch * Pa(0, 0) + 2 * ch * sh * Pa(0, 1) + sh * sh * Pa(1, 1);
+  const double var_pitch = sh * sh * Pa(0, 0) - 2 * ch * sh * Pa(0, 1) + ch * ch * Pa(1, 1);
+  out.sigma_roll_rad = std::sqrt(std::max(var_roll, 0.0));
+  out.sigma_pitch_rad = std::sqrt(std::max(var_pitch, 0.0));
+  out.sigma_heading_rad = s(kAtt + 2);
+  out.dead_reckoning_s = t_s - std::max(last_gnss_t_s_, start_t_s_);
+
+  out.odo_scale_error = x.odo_scale_error;
+  out.mount_yaw_rad = x.mount_yaw_rad;
+  out.baro_bias_m = x.baro_bias_m;
+  out.gyro_bias_x_radps = x.gyro_bias_radps.x();
+  out.gyro_bias_y_radps = x.gyro_bias_radps.y();
+  out.gyro_bias_z_radps = x.gyro_bias_radps.z();
+  out.accel_bias_x_mps2 = x.accel_bias_mps2.x();
+  out.accel_bias_y_mps2 = x.accel_bias_mps2.y();
+  out.accel_bias_z_mps2 = x.accel_bias_mps2.z();
+
+  const std::uint32_t flags = ekf_.flags();
+  const bool fault = (flags & nav::kEkfNumericalFaults) != 0U;
+  const bool imu_ok = (timed_out_ & kSensorImu) == 0 && !ekf_.has(nav::EkfFlag::kBadImu);
+  out.valid = 0;
+  if (imu_ok && !fault) {
+    out.valid |= kAttitudeValid | kVelocityValid | kAltitudeValid;
+    if (out.sigma_heading_rad < 0.1) out.valid |= kHeadingValid;
+    if (!ekf_.has(nav::EkfFlag::kPositionInvalid)) out.valid |= kPositionValid;
+  }
+  if (s(kGyroBias + 2) < 0.5 * config_.ekf.initial.gyro_bias_radps) out.valid |= kCalibrationValid;
+  if (std::max(s(kAtt), s(kAtt + 1)) < kAlignedTiltSigmaRad) out.valid |= kAlignmentConverged;
+  if (fault) out.valid |= kNumericalFault;
+  if (fault || !imu_ok) {
+    out.mode = NavMode::kInvalid;
+  } else if (!moved_) {
+    out.mode = NavMode::kAligning;
+  } else if (t_s - last_gnss_t_s_ <= kUsedHoldS) {
+    out.mode = NavMode::kNavigating;
+  } else {
+    out.mode = NavMode::kDeadReckoning;
+  }
+}
+
+}  // namespace navgw::gw

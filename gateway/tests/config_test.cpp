@@ -1,0 +1,143 @@
+#include "navgw/gateway/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace navgw::gw {
+namespace {
+
+// A minimal valid configuration; tests replace one line at a time.
+std::string base_config() {
+  return R"(
+[init]
+source = "config"
+latitude_deg = 45.0
+longitude_deg = 7.0
+height_m = 250.0
+heading_deg = 0.0
+
+[vehicle]
+wheelbase_m = 2.7
+track_front_m = 1.6
+track_rear_m = 1.6
+
+[[bus]]
+name = "vehicle"
+interface = "vcan0"
+dbc = "vehicle_sensors.dbc"
+
+[inputs.wheels]
+bus = "vehicle"
+unit = "km/h"
+rear_left = "WHEEL_SPEEDS.WHEEL_SPEED_RL"
+rear_right = "WHEEL_SPEEDS.WHEEL_SPEED_RR"
+
+[inputs.esc]
+bus = "vehicle"
+yaw_rate = "-ESC_KINEMATICS.YAW_RATE"
+yaw_rate_unit = "deg/s"
+
+[output]
+bus = "vehicle"
+dbc = "nav_output.dbc"
+)";
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)parse_config(text, "/cfg/test.toml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+TEST(Config, ParsesAValidFileAndResolvesPathsRelativeToIt) {
+  const Config c = parse_config(base_config(), "/cfg/test.toml");
+  ASSERT_EQ(c.buses.size(), 1U);
+  EXPECT_EQ(c.buses[0].dbc[0], std::filesystem::path("/cfg/vehicle_sensors.dbc"));
+  EXPECT_EQ(c.buses[0].log_interface, "vcan0");  // defaults to the live interface
+  ASSERT_TRUE(c.wheels);
+  EXPECT_FALSE(c.wheels->wheel[0]);
+  EXPECT_EQ(c.wheels->wheel[2]->message, "WHEEL_SPEEDS");
+  ASSERT_TRUE(c.esc);
+  EXPECT_EQ(c.esc->yaw_rate.sign, -1.0);  // the leading '-' flips the axis
+  EXPECT_EQ(c.esc->yaw_rate.signal, "YAW_RATE");
+  EXPECT_EQ(c.output.dbc, std::filesystem::path("/cfg/nav_output.dbc"));
+}
+
+TEST(Config, UnknownKeyIsAnErrorWithItsPositionAndPath) {
+  const std::string text =
+      replace(base_config(), "yaw_rate_unit = \"deg/s\"", "yaw_rate_unit = \"deg/s\"\nyaw_rte = 1");
+  EXPECT_EQ(error_of(text), "/cfg/test.toml:29:1: inputs.esc.yaw_rte: unknown key");
+}
+
+TEST(Config, BadEnumValueListsTheChoices) {
+  const std::string text = replace(base_config(), "unit = \"km/h\"", "unit = \"kph\"");
+  EXPECT_EQ(error_of(text),
+            "/cfg/test.toml:21:8: inputs.wheels.unit: expected one of \"km/h\", \"m/s\", \"mph\", \"rpm\", "
+            "\"rad/s\", "
+            "found \"kph\"");
+}
+
+TEST(Config, MissingRequiredKeyNamesTheTable) {
+  const std::string text = replace(base_config(), "wheelbase_m = 2.7\n", "");
+  EXPECT_NE(error_of(text).find("vehicle: missing required key 'wheelbase_m'"), std::string::npos)
+      << error_of(text);
+}
+
+TEST(Config, SignalReferenceMustBeMessageDotSignal) {
+  const std::string text = replace(base_config(), "\"WHEEL_SPEEDS.WHEEL_SPEED_RL\"", "\"WHEEL_SPEED_RL\"");
+  EXPECT_NE(error_of(text).find("inputs.wheels.rear_left: expected \"MESSAGE.SIGNAL\""), std::string::npos);
+}
+
+TEST(Config, InputOnAnUndeclaredBusIsAnError) {
+  const std::string text =
+      replace(base_config(), "[inputs.esc]\nbus = \"vehicle\"", "[inputs.esc]\nbus = \"chassis\"");
+  EXPECT_NE(error_of(text).find("inputs.esc.bus: no [[bus]] named \"chassis\""), std::string::npos);
+}
+
+TEST(Config, OutOfRangeLatitudeAndWrongTypesAreErrors) {
+  EXPECT_NE(error_of(replace(base_config(), "latitude_deg = 45.0", "latitude_deg = 95.0"))
+                .find("must be within [-90, 90]"),
+            std::string::npos);
+  EXPECT_NE(error_of(replace(base_config(), "height_m = 250.0", "height_m = \"high\""))
+                .find("expected a number, found a string"),
+            std::string::npos);
+}
+
+TEST(Config, DeadReckoningNeedsWheelsAndAHeadingRateSource) {
+  const std::string no_rate = replace(
+      base_config(),
+      "[inputs.esc]\nbus = \"vehicle\"\nyaw_rate = \"-ESC_KINEMATICS.YAW_RATE\"\nyaw_rate_unit = \"deg/s\"\n",
+      "");
+  EXPECT_NE(error_of(no_rate).find("heading = \"gyro\" needs [inputs.imu] or [inputs.esc]"),
+            std::string::npos);
+}
+
+TEST(Config, TomlSyntaxErrorsCarryTheirPosition) {
+  const std::string text = replace(base_config(), "wheelbase_m = 2.7", "wheelbase_m = = 2.7");
+  const std::string e = error_of(text);
+  EXPECT_EQ(e.rfind("/cfg/test.toml:10:15: ", 0), 0U) << e;
+}
+
+TEST(Config, OutputMessageOverridesAreValidated) {
+  Config c = parse_config(base_config() + "\n[output.messages.NAV_STATUS]\nid = 0x650\nrate_hz = 5\n",
+                          "/cfg/test.toml");
+  ASSERT_EQ(c.output.messages.count("NAV_STATUS"), 1U);
+  EXPECT_EQ(*c.output.messages["NAV_STATUS"].id, 0x650U);
+  EXPECT_EQ(*c.output.messages["NAV_STATUS"].rate_hz, 5.0);
+  EXPECT_NE(
+      error_of(base_config() + "\n[output.messages.NAV_STATUS]\nid = 0x1650\n").find("set extended = true"),
+      std::string::npos);
+}
+
+}  // namespace
+}  // namespace navgw::gw

@@ -1,0 +1,109 @@
+// InsNavigator on simulated samples (nav's VehicleSimulator): a parked start, then a drive with GNSS.
+#include "navgw/gateway/ins_navigator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "navgw/nav/earth.hpp"
+#include "navgw/nav/rotation.hpp"
+#include "navgw/nav/sensor_sim.hpp"
+#include "navgw/nav/trajectory.hpp"
+
+namespace navgw::gw {
+namespace {
+
+using nav::kDegToRad;
+
+nav::TrajectorySpec drive() {
+  nav::TrajectorySpec spec;
+  spec.start.pos = {48.137154 * kDegToRad, 11.576124 * kDegToRad, 567.0};
+  spec.start.heading_rad = 30.0 * kDegToRad;
+  spec.segments = {nav::StopSegment{30.0, true}, nav::SpeedSegment{12.0, 1.5},
+                   nav::StraightSegment{300.0, 0.0},
+                   nav::TurnSegment{nav::TurnDirection::kRight, 30.0, 90.0 * kDegToRad, 1.0},
+                   nav::StraightSegment{200.0, 0.0}};
+  return spec;
+}
+
+TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
+  // GIVEN an industrial IMU, wheels, baro and 10 Hz GNSS from the simulator (seed 5), heading configured
+  const nav::TrajectorySpec spec = drive();
+  nav::TrajectoryBuildResult built = nav::SegmentTrajectory::build(spec);
+  ASSERT_TRUE(built.ok());
+  nav::TrajectorySampler sampler(*built.trajectory);
+  nav::SimulatorConfig sc = nav::default_simulator_config(nav::ImuGrade::kIndustrial);
+  sc.period_ns[nav::stream_index(nav::SimStream::kGnss)] = 100'000'000;
+  nav::VehicleSimulator sim(sampler, sc, 5);
+
+  InsNavigatorConfig config;
+  config.odometry.geometry = spec.vehicle.geometry;
+  config.initial_heading_rad = spec.start.heading_rad + 0.01;
+  config.initial_heading_sigma_rad = 0.03;
+  config.has_baro = true;
+  config.gnss_horizontal_sigma_m = 8.0;  // the simulated GNSS error is correlated over 30 s
+  InsNavigator navigator(config);
+
+  Solution before;
+  navigator.fill(0.0, before);
+  EXPECT_EQ(before.mode, NavMode::kInitialising);
+
+  nav::SimEpoch e;
+  Solution at_rest;
+  nav::VehicleTruth truth;
+  while (sim.next(e) == nav::SimStatus::kOk) {
+    // WHEN the samples are fed in time order as the pipeline does
+    if (e.has(nav::SimStream::kImu)) navigator.on_imu({e.t_s, e.imu.omega_ib_b_radps, e.imu.f_ib_b_mps2});
+    if (e.has(nav::SimStream::kWheels)) {
+      WheelSample w;
+      w.t_s = e.t_s;
+      w.speed = e.wheels.speed_mps;
+      w.valid = {true, true, true, true};
+      navigator.on_wheels(w);
+    }
+    if (e.has(nav::SimStream::kBaro)) navigator.on_baro(e.t_s, e.baro.pressure_pa);
+    if (e.has(nav::SimStream::kGnss) && e.gnss.fix) {
+      navigator.on_gnss({e.t_s, e.gnss.pos.lat_rad, e.gnss.pos.lon_rad, e.gnss.pos.h_m, e.gnss.v_eb_n_mps});
+    }
+    if (e.has(nav::SimStream::kTruth)) truth = e.truth;
+    if (std::abs(e.t_s - 25.0) < 1e-9) navigator.fill(e.t_s, at_rest);
+  }
+  Solution end;
+  navigator.fill(truth.nav.t_s, end);
+
+  // THEN it aligns at rest (ZUPT/ZARU active, levelled)
+  EXPECT_EQ(at_rest.mode, NavMode::kAligning);
+  EXPECT_NE(at_rest.events & kZuptActive, 0);
+  EXPECT_NE(at_rest.valid & kAlignmentConverged, 0);
+  // AND navigates with GNSS at the end, every validity bit but the fault set
+  EXPECT_EQ(end.mode, NavMode::kNavigating);
+  EXPECT_EQ(end.valid & kNumericalFault, 0);
+  for (std::uint8_t bit : {kAttitudeValid, kHeadingValid, kVelocityValid, kPositionValid, kAltitudeValid,
+                           kCalibrationValid, kAlignmentConverged}) {
+    EXPECT_NE(end.valid & bit, 0) << static_cast<int>(bit);
+  }
+  EXPECT_NE(end.used & kSensorGnss, 0);
+  EXPECT_NE(end.used & kSensorWheels, 0);
+  EXPECT_NE(end.used & kSensorImu, 0);
+  // AND the solution agrees with the truth within its accuracies
+  const nav::Vec3 d = nav::ned_from_geodetic({end.lat_rad, end.lon_rad, end.h_m}, truth.nav.pos);
+  EXPECT_LT(std::hypot(d.x(), d.y()), 3.0 * std::hypot(end.sigma_north_m, end.sigma_east_m) + 0.5);
+  EXPECT_LT(std::abs(nav::wrap_pi(end.heading_rad - nav::euler_from_dcm(truth.nav.C_b_n).yaw_rad)),
+            3.0 * end.sigma_heading_rad + 0.002);
+  EXPECT_NEAR(end.speed_mps, truth.speed_mps, 0.1);
+  EXPECT_NEAR(end.vn_mps, truth.nav.v_eb_n_mps.x(), 0.1);
+  EXPECT_NEAR(end.ve_mps, truth.nav.v_eb_n_mps.y(), 0.1);
+  // AND every accuracy is positive and the calibration state is filled
+  for (double s : {end.sigma_north_m, end.sigma_east_m, end.sigma_down_m, end.sigma_vn_mps, end.sigma_ve_mps,
+                   end.sigma_vd_mps, end.sigma_roll_rad, end.sigma_pitch_rad, end.sigma_heading_rad}) {
+    EXPECT_GT(s, 0.0);
+  }
+  EXPECT_NE(end.odo_scale_error, 0.0);
+  EXPECT_LT(std::abs(end.odo_scale_error), 0.05);
+  EXPECT_NE(end.gyro_bias_z_radps, 0.0);
+  EXPECT_NE(end.baro_bias_m, 0.0);
+  EXPECT_GT(end.distance_m, 450.0);
+}
+
+}  // namespace
+}  // namespace navgw::gw

@@ -1,0 +1,371 @@
+#pragma once
+// Error-state extended Kalman filter (EKF) for a land vehicle: the precision NED strapdown mechanization
+// (ins.hpp) aided by odometer speed, non-holonomic constraints, zero-velocity / zero-angular-rate updates,
+// barometric height, magnetic heading, GNSS position and velocity, and the differential-odometry yaw rate.
+// Closed loop (Groves (2013) §14.1.4): after every update epoch the estimated errors are fed back into the
+// total state and the error state returns to zero, so the linearisation stays about the best estimate.
+//
+// Error state (19 states, offsets in namespace ekf below). Every state is "estimate minus truth",
+// dx = x^ - x, and the feedback subtracts it (correct()):
+//   dr   [0..2]   IMU position error in NED metres, defined through the curvilinear errors
+//                 dr = [(R_N + h) dL, (R_E + h) cos L dlambda, -dh] (Groves (2013) eq. 2.119 linearised)
+//   dv   [3..5]   NED velocity error v^ - v (m/s)
+//   dpsi [6..8]   attitude error in Groves' convention (§5.6.1, §14.2.1): C^_b_n = (I + [dpsi x]) C_b_n,
+//                 resolved in NED (rad); "psi-angle" small-angle error of the body-to-NED matrix
+//   dbg  [9..11]  gyro bias error (rad/s), IMU body frame
+//   dba  [12..14] accelerometer bias error (m/s^2), IMU body frame
+//   ds   [15]     odometer scale-factor error: true speed = (1 + s) * odometer speed
+//   dmu  [16, 17] IMU-to-vehicle mounting pitch and yaw (rad); the mounting roll is fixed (configured),
+//                 being unobservable from the vehicle-frame velocity constraints
+//   dbb  [18]     barometer bias (m): baro height = h + b
+//
+// Process model: F of Groves (2013) §14.2.4 (local-navigation-frame error equations, eqs. 14.63-14.70 in
+// the book's curvilinear form) rewritten for the NED-metre position error; the biases are first-order
+// Gauss-Markov processes (Groves §14.2.6) or random walks; the odometer scale, mounting angles and baro
+// bias are random walks. Phi = I + F dt (Groves §3.2.3) applied in second-order exact form
+// P+ = Phi P Phi^T + Q dt, with F's block sparsity exploited (ekf_predict.cpp).
+//
+// Measurement updates are sequences of scalar updates (all measurement noises here are uncorrelated
+// between components), each in the Joseph form P+ = (I - K H) P (I - K H)^T + K R K^T (Groves eq. 3.58),
+// each gated by its normalised innovation |y| / sqrt(H P H^T + R) (5 sigma default, 3 sigma for the
+// magnetometer). A sensor whose innovations fail the gate `reset_after_rejects` times in a row is reset
+// (GNSS position/velocity and baro by default: the observed state takes the measured value, PX4 EKF2's
+// policy) or only flagged (odometer, constraints, magnetometer: a slipping wheel or a disturbed field must
+// not drag the INS).
+//
+// Pure and deterministic: time comes with the IMU increments, the filter never reads a clock; predict and
+// every update are noexcept and allocation-free.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "navgw/nav/ins.hpp"
+#include "navgw/nav/rotation.hpp"
+#include "navgw/nav/sensor_sim.hpp"
+#include "navgw/nav/types.hpp"
+
+namespace navgw::nav {
+
+namespace ekf {
+inline constexpr int kPos = 0;
+inline constexpr int kVel = 3;
+inline constexpr int kAtt = 6;
+inline constexpr int kGyroBias = 9;
+inline constexpr int kAccelBias = 12;
+inline constexpr int kOdoScale = 15;
+inline constexpr int kMountPitch = 16;
+inline constexpr int kMountYaw = 17;
+inline constexpr int kBaroBias = 18;
+inline constexpr int kStateCount = 19;
+}  // namespace ekf
+
+using EkfVector = Eigen::Matrix<double, ekf::kStateCount, 1>;
+using EkfMatrix = Eigen::Matrix<double, ekf::kStateCount, ekf::kStateCount>;
+using EkfRow = Eigen::Matrix<double, 1, ekf::kStateCount>;
+template <int M>
+using EkfJacobian = Eigen::Matrix<double, M, ekf::kStateCount>;
+
+// The total (estimated) state.
+struct EkfState {
+  NavState nav;  // IMU position, NED velocity, C_b_n (b = IMU body frame)
+  Vec3 gyro_bias_radps = Vec3::Zero();
+  Vec3 accel_bias_mps2 = Vec3::Zero();
+  double odo_scale_error = 0.0;  // true speed = (1 + odo_scale_error) * odometer speed
+  double mount_pitch_rad = 0.0;  // IMU axes w.r.t. vehicle axes (ImuMounting::from_euler convention)
+  double mount_yaw_rad = 0.0;
+  double baro_bias_m = 0.0;
+};
+
+// Closed-loop feedback: the state whose error relative to `estimate` is dx (see the file comment).
+[[nodiscard]] EkfState correct(const EkfState& estimate, const EkfVector& dx) noexcept;
+// Inverse of correct(): correct(estimate, error_between(estimate, truth)) == truth (to rounding).
+[[nodiscard]] EkfVector error_between(const EkfState& estimate, const EkfState& truth) noexcept;
+
+// IMU-to-vehicle mounting: C_b_v = dcm_from_euler({roll, pitch, yaw}) (imu_model.hpp's ImuMounting).
+[[nodiscard]] Mat3 mounting_C_b_v(double roll_rad, double pitch_rad, double yaw_rad) noexcept;
+
+// ---- Configuration ---------------------------------------------------------------------------------------
+
+// Continuous-time noise of the IMU and of the slowly varying states, per axis (1 sigma).
+struct EkfProcessNoise {
+  double gyro_arw_rad_per_rts = 2.9e-5;     // angle random walk (0.1 deg/sqrt(h))
+  double accel_vrw_mps_per_rts = 1.7e-3;    // velocity random walk (0.1 m/s/sqrt(h))
+  double gyro_bias_sigma_radps = 9.7e-6;    // Gauss-Markov stationary sigma (2 deg/h)
+  double gyro_bias_tau_s = 300.0;           // <= 0: no Gauss-Markov part
+  double gyro_bias_rw_radps_per_rts = 0.0;  // random-walk part
+  double accel_bias_sigma_mps2 = 3.5e-5;
+  double accel_bias_tau_s = 300.0;
+  double accel_bias_rw_mps2_per_rts = 0.0;
+  double odo_scale_rw_per_rts = 1.0e-5;  // tyre wear / pressure / load changes
+  double mount_rw_rad_per_rts = 1.0e-6;  // the mounting is constant; keeps the states adaptive
+  double baro_bias_rw_m_per_rts = 0.02;  // weather drift, ~1 m in 40 min
+};
+
+// Process noise and initial bias uncertainty matching a simulated IMU grade (sensor_sim.hpp): ARW/VRW from
+// the noise densities, the Gauss-Markov part from the bias instability and correlation time, the random
+// walk as given. Each sigma gets `inflation` (>= 1) to cover unmodelled scale-factor and cross-coupling
+// errors, as filters are usually tuned (nav-notes: 10-20x the Allan instability for the bias).
+[[nodiscard]] EkfProcessNoise process_noise_from_imu(const ImuSensorConfig& imu,
+                                                     double bias_inflation) noexcept;
+
+// Initial 1-sigma uncertainties (per axis).
+struct EkfInitialSigma {
+  double position_m = 10.0;
+  double velocity_mps = 0.1;
+  double level_rad = 0.01;  // roll and pitch
+  double heading_rad = 0.1;
+  double gyro_bias_radps = 1.2e-4;  // 25 deg/h
+  double accel_bias_mps2 = 2.0e-3;  // 0.2 mg
+  double odo_scale = 0.03;
+  double mount_rad = 0.02;
+  double baro_bias_m = 50.0;
+};
+
+enum class EkfSensor : std::uint8_t {
+  kOdometer,      // forward speed at the vehicle reference point
+  kNonHolonomic,  // zero lateral and vertical velocity of the reference point (vehicle frame)
+  kZeroVelocity,  // ZUPT at rest
+  kZeroRate,      // ZARU at rest
+  kBaro,          // barometric height
+  kMagHeading,    // magnetic (true) heading
+  kGnssPosition,
+  kGnssVelocity,
+  kOdometryYawRate,  // differential-odometry yaw rate (observes the gyro bias)
+};
+inline constexpr std::size_t kEkfSensorCount = 9;
+constexpr std::size_t sensor_index(EkfSensor s) noexcept {
+  return static_cast<std::size_t>(s);
+}
+[[nodiscard]] std::string_view ekf_sensor_name(EkfSensor s) noexcept;
+
+struct SensorGate {
+  double gate_sigma = 5.0;                // reject when |y| / sqrt(S) exceeds this
+  std::uint32_t reset_after_rejects = 0;  // consecutive rejects before a reset; 0: never reset
+};
+
+struct EkfMeasurementNoise {
+  double odometer_speed_mps = 0.05;  // 1 sigma, plus odometer_speed_rel * |speed|
+  double odometer_speed_rel = 0.002;
+  double nhc_lateral_mps = 0.05;
+  double nhc_vertical_mps = 0.05;
+  double zero_velocity_mps = 0.01;
+  double zero_rate_radps = 2.0e-4;  // mean rate over one IMU interval, includes vibration
+  double baro_height_m = 0.5;
+  double mag_heading_rad = 0.05;
+  double odometry_yaw_rate_radps = 0.01;  // left/right scale mismatch dominates (nav-notes)
+};
+
+struct EkfConfig {
+  EkfProcessNoise process;
+  EkfInitialSigma initial;
+  EkfMeasurementNoise noise;
+  std::array<SensorGate, kEkfSensorCount> gates{
+      SensorGate{5.0, 0},   // odometer
+      SensorGate{5.0, 0},   // non-holonomic
+      SensorGate{5.0, 0},   // zero velocity
+      SensorGate{5.0, 0},   // zero rate
+      SensorGate{5.0, 20},  // baro
+      SensorGate{3.0, 0},   // magnetometer
+      SensorGate{5.0, 10},  // GNSS position
+      SensorGate{5.0, 10},  // GNSS velocity
+      SensorGate{5.0, 0},   // odometry yaw rate
+  };
+  double mount_roll_rad = 0.0;             // fixed IMU-to-vehicle roll
+  Vec3 imu_lever_arm_v_m = Vec3::Zero();   // IMU position w.r.t. the vehicle reference point, vehicle frame
+  Vec3 gnss_lever_arm_b_m = Vec3::Zero();  // antenna position w.r.t. the IMU, body frame
+  // Covariance conditioning: each diagonal element is kept inside [floor^2, ceiling^2] (sigmas per state);
+  // a ceiling scales the state's row and column, a floor adds to the diagonal, both keep P positive
+  // semi-definite.
+  EkfVector sigma_floor = default_sigma_floor();
+  EkfVector sigma_ceiling = default_sigma_ceiling();
+  double max_horizontal_sigma_m = 50.0;  // position invalid beyond this 1-sigma horizontal radius
+
+  [[nodiscard]] static EkfVector default_sigma_floor() noexcept;
+  [[nodiscard]] static EkfVector default_sigma_ceiling() noexcept;
+};
+
+// ---- Alignment ------------------------------------------------------------------------------------------
+
+struct CoarseAlignment {
+  Euler attitude;  // body w.r.t. NED
+  double sigma_level_rad = 0.0;
+  double sigma_heading_rad = 0.0;
+};
+
+// Coarse alignment at rest (Groves (2013) §5.6.2): roll and pitch by levelling the mean specific force
+// (alignment.hpp), heading from an external source (configuration, stored heading, GNSS course,
+// magnetometer) with its sigma. The level sigma is the accelerometer bias over gravity (1 mrad per mg)
+// combined with the noise of the mean.
+[[nodiscard]] CoarseAlignment coarse_alignment(const Vec3& mean_f_ib_b_mps2, double heading_rad,
+                                               double sigma_heading_rad, double accel_bias_sigma_mps2,
+                                               double mean_f_noise_sigma_mps2) noexcept;
+
+// ---- Measurement models -----------------------------------------------------------------------------------
+// Each returns the predicted measurement h(x) and, when J is non-null, its Jacobian with respect to the
+// error state, J = d h(correct(x, dx)) / d dx at dx = 0, so that z - h(x^) = J dx + noise. Tests check every
+// J against finite differences of h(correct(x, dx)).
+
+// Everything a measurement model needs besides the state.
+struct EkfContext {
+  Vec3 omega_ib_b_radps = Vec3::Zero();  // latest raw (uncorrected) mean gyro output
+  double mount_roll_rad = 0.0;
+  Vec3 imu_lever_arm_v_m = Vec3::Zero();
+  Vec3 gnss_lever_arm_b_m = Vec3::Zero();
+};
+
+// Vehicle-frame velocity of the reference point with the odometer scale applied to the forward axis:
+//   v_v = C_b_v (C_n_b v_n + omega_eb_b x l_b),  l_b = -C_v_b l_v (reference point w.r.t. the IMU),
+//   h = [v_v.x / (1 + s), v_v.y, v_v.z]: the odometer speed and the two non-holonomic constraints.
+// omega_eb_b = omega_ib_b - b_g - C_n_b omega_ie_n (transport rate neglected, < 1e-5 rad/s).
+[[nodiscard]] Vec3 odometer_nhc_model(const EkfState& x, const EkfContext& c, EkfJacobian<3>* J) noexcept;
+// ZUPT: the IMU's NED velocity.
+[[nodiscard]] Vec3 zero_velocity_model(const EkfState& x, EkfJacobian<3>* J) noexcept;
+// ZARU: the body's angular rate w.r.t. the Earth, omega_ib_b - b_g - C_n_b omega_ie_n (zero at rest).
+[[nodiscard]] Vec3 zero_rate_model(const EkfState& x, const EkfContext& c, EkfJacobian<3>* J) noexcept;
+// Baro: h + b.
+[[nodiscard]] double baro_model(const EkfState& x, EkfJacobian<1>* J) noexcept;
+// Heading (yaw) of the IMU body, atan2(C_b_n(1,0), C_b_n(0,0)).
+[[nodiscard]] double heading_model(const EkfState& x, EkfJacobian<1>* J) noexcept;
+// GNSS antenna position in NED metres relative to `reference` through the same curvilinear mapping as the
+// error state: r_ant = r_imu + C_b_n l_ant.
+[[nodiscard]] Vec3 gnss_position_model(const EkfState& x, const EkfContext& c, const Geodetic& reference,
+                                       EkfJacobian<3>* J) noexcept;
+// GNSS antenna velocity, v + C_b_n (omega_eb_b x l_ant).
+[[nodiscard]] Vec3 gnss_velocity_model(const EkfState& x, const EkfContext& c, EkfJacobian<3>* J) noexcept;
+// Yaw rate w.r.t. the Earth about vehicle z (down): (C_b_v omega_eb_b).z.
+[[nodiscard]] double odometry_yaw_rate_model(const EkfState& x, const EkfContext& c,
+                                             EkfJacobian<1>* J) noexcept;
+
+// NED-metre position of `pos` relative to `reference` in the error state's curvilinear mapping.
+[[nodiscard]] Vec3 curvilinear_ned(const Geodetic& pos, const Geodetic& reference) noexcept;
+
+// ---- Process model
+// -----------------------------------------------------------------------------------------
+
+// The error dynamics F (dx/dt = F dx + G w) at a state, for the bias-corrected specific force and angular
+// rate (body frame); exposed so that tests can compare Phi = I + F dt with the mechanization.
+// The bias errors are modelled as random walks whose power spectral density 2 sigma^2 / tau + q_rw^2
+// matches the short-term growth of the Gauss-Markov instability: the simulated (and real) bias is a
+// constant turn-on part plus the Gauss-Markov part, and b^ - b of a constant part does not decay, so a
+// -1/tau term on the error state would wrongly forget the turn-on uncertainty (Groves (2013) §14.2.6).
+[[nodiscard]] EkfMatrix error_dynamics(const EkfState& x, const Vec3& f_ib_b_mps2) noexcept;
+// Phi P Phi^T with Phi = I + F dt, using the block sparsity of error_dynamics(): only the position,
+// velocity and attitude rows of F are non-zero.
+[[nodiscard]] EkfMatrix propagate_covariance(const EkfMatrix& P, const EkfMatrix& F, double dt_s) noexcept;
+// Diagonal of the continuous process noise PSD Q (per state, units^2/s).
+[[nodiscard]] EkfVector process_noise_psd(const EkfProcessNoise& noise) noexcept;
+
+// ---- Filter
+// ------------------------------------------------------------------------------------------------
+
+struct SensorHealth {
+  std::uint32_t accepted = 0;             // scalar updates fused
+  std::uint32_t rejected = 0;             // scalar updates rejected by the gate
+  std::uint32_t consecutive_rejects = 0;  // epochs in a row with a rejected component
+  std::uint32_t resets = 0;
+  double last_test_ratio = 0.0;  // largest |y| / sqrt(S) / gate of the last epoch (> 1: rejected)
+  bool last_rejected = false;
+};
+
+enum class EkfFlag : std::uint32_t {
+  kNotInitialised = 1U << 0,
+  kNonFiniteState = 1U << 1,       // NaN / Inf in the state or the covariance
+  kNonPositiveVariance = 1U << 2,  // a diagonal element was <= 0 before conditioning
+  kCovarianceCeiling = 1U << 3,    // a variance hit its ceiling (information lost)
+  kPositionInvalid = 1U << 4,      // 1-sigma horizontal position above max_horizontal_sigma_m
+  kBadImu = 1U << 5,               // the last IMU increment was rejected (StepStatus)
+};
+constexpr std::uint32_t flag_bit(EkfFlag f) noexcept {
+  return static_cast<std::uint32_t>(f);
+}
+inline constexpr std::uint32_t kEkfNumericalFaults =
+    flag_bit(EkfFlag::kNonFiniteState) | flag_bit(EkfFlag::kNonPositiveVariance);
+
+// The outcome of one measurement epoch.
+struct UpdateResult {
+  std::uint8_t fused = 0;     // components fused
+  std::uint8_t rejected = 0;  // components rejected by the gate
+  bool reset = false;         // the sensor's reset policy fired
+  [[nodiscard]] bool accepted() const noexcept { return rejected == 0 && fused > 0; }
+};
+
+struct EkfInitialState {
+  NavState nav;
+  Vec3 gyro_bias_radps = Vec3::Zero();
+  Vec3 accel_bias_mps2 = Vec3::Zero();
+  double odo_scale_error = 0.0;
+  double mount_pitch_rad = 0.0;
+  double mount_yaw_rad = 0.0;
+  double baro_bias_m = 0.0;
+  double sigma_level_rad = 0.01;   // overrides EkfInitialSigma::level_rad
+  double sigma_heading_rad = 0.1;  // overrides EkfInitialSigma::heading_rad
+};
+
+class Ekf {
+ public:
+  explicit Ekf(const EkfConfig& config) noexcept;
+
+  void initialize(const EkfInitialState& initial) noexcept;
+  [[nodiscard]] bool initialized() const noexcept { return initialized_; }
+
+  // Propagates state and covariance over one raw IMU increment (the filter removes its bias estimates).
+  StepStatus predict(const ImuIncrement& imu) noexcept;
+
+  // Measurement epochs at the current state time (the caller fuses measurements in time order, each
+  // after the IMU increment that covers its time).
+  // Odometer forward speed (signed, m/s, the vehicle reference point) together with the non-holonomic
+  // constraints; `use_speed` false applies the constraints only (e.g. while a wheel slips).
+  UpdateResult update_odometer(double speed_mps, bool use_speed) noexcept;
+  UpdateResult update_zero_velocity() noexcept;
+  UpdateResult update_zero_rate() noexcept;
+  UpdateResult update_baro(double height_m) noexcept;
+  UpdateResult update_mag_heading(double true_heading_rad) noexcept;
+  UpdateResult update_gnss_position(const Geodetic& antenna, const Vec3& sigma_ned_m) noexcept;
+  UpdateResult update_gnss_velocity(const Vec3& v_antenna_n_mps, const Vec3& sigma_ned_mps) noexcept;
+  UpdateResult update_odometry_yaw_rate(double yaw_rate_radps) noexcept;
+
+  [[nodiscard]] const EkfState& state() const noexcept { return x_; }
+  [[nodiscard]] const EkfMatrix& covariance() const noexcept { return P_; }
+  [[nodiscard]] EkfVector sigmas() const noexcept { return P_.diagonal().cwiseMax(0.0).cwiseSqrt(); }
+  [[nodiscard]] double horizontal_sigma_m() const noexcept;
+  [[nodiscard]] const SensorHealth& health(EkfSensor s) const noexcept { return health_[sensor_index(s)]; }
+  [[nodiscard]] std::uint32_t flags() const noexcept;
+  [[nodiscard]] bool has(EkfFlag f) const noexcept { return (flags() & flag_bit(f)) != 0U; }
+  // The latest bias-corrected angular rate and specific force (IMU body frame).
+  [[nodiscard]] Vec3 omega_ib_b_radps() const noexcept {
+    return context_.omega_ib_b_radps - x_.gyro_bias_radps;
+  }
+  [[nodiscard]] const Vec3& f_ib_b_mps2() const noexcept { return f_ib_b_mps2_; }
+  [[nodiscard]] const EkfConfig& config() const noexcept { return config_; }
+  [[nodiscard]] Mat3 C_b_v() const noexcept {
+    return mounting_C_b_v(config_.mount_roll_rad, x_.mount_pitch_rad, x_.mount_yaw_rad);
+  }
+
+ private:
+  // One gated Joseph-form scalar update; returns false when gated out. Accumulates into dx_.
+  bool fuse_scalar(double innovation, const EkfRow& H, double variance, double gate_sigma,
+                   double& ratio) noexcept;
+  template <int M>
+  UpdateResult fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& innovation, const EkfJacobian<M>& H,
+                    const Eigen::Matrix<double, M, 1>& variance, int reset_state) noexcept;
+  void reset_states(const EkfRow& H, int state, double innovation, double variance) noexcept;
+  void apply_feedback() noexcept;
+  void condition_covariance() noexcept;
+
+  EkfConfig config_;
+  EkfState x_;
+  EkfMatrix P_ = EkfMatrix::Identity();
+  EkfVector dx_ = EkfVector::Zero();  // error estimate of the current epoch, fed back at its end
+  PrecisionNedIns ins_;
+  bool ins_stale_ = false;  // the mechanization must restart from x_.nav (after feedback)
+  EkfContext context_;
+  Vec3 f_ib_b_mps2_ = Vec3::Zero();
+  std::array<SensorHealth, kEkfSensorCount> health_{};
+  bool initialized_ = false;
+  bool bad_imu_ = false;
+  bool non_positive_variance_ = false;
+  bool ceiling_hit_ = false;
+};
+
+}  // namespace navgw::nav

@@ -1,0 +1,156 @@
+// EKF prediction: the error dynamics F, the process noise, and the propagation of state and covariance.
+#include <cmath>
+
+#include "navgw/nav/earth.hpp"
+#include "navgw/nav/ekf.hpp"
+
+namespace navgw::nav {
+
+using namespace ekf;
+
+namespace {
+
+constexpr int kNavRows = 9;  // only the position, velocity and attitude rows of F are non-zero
+using NavRows = Eigen::Matrix<double, kNavRows, kStateCount>;
+
+// F.topRows<9>() * X with F's block pattern (see error_dynamics).
+NavRows nav_rows_times(const EkfMatrix& F, const EkfMatrix& X) noexcept {
+  NavRows out;
+  out.middleRows<3>(kPos).noalias() = F.block<3, 6>(kPos, kPos) * X.topRows<6>();
+  out.middleRows<3>(kVel).noalias() = F.block<3, 9>(kVel, kPos) * X.topRows<9>();
+  out.middleRows<3>(kVel).noalias() += F.block<3, 3>(kVel, kAccelBias) * X.middleRows<3>(kAccelBias);
+  out.middleRows<3>(kAtt).noalias() = F.block<3, 12>(kAtt, kPos) * X.topRows<12>();
+  return out;
+}
+
+}  // namespace
+
+// Groves (2013) §14.2.4 (eqs. 14.63-14.70) with the position error in NED metres (ekf.hpp) and every error
+// "estimate minus truth". Notation: L latitude, h height, R_N, R_E the radii of curvature, v = v_eb_n,
+// f_n = C_b_n f_ib_b, omega_in = omega_ie + omega_en.
+//   d(dr)/dt   = F_rr dr + dv
+//   d(dv)/dt   = F_vr dr + F_vv dv - [f_n x] dpsi - C_b_n dba
+//   d(dpsi)/dt = F_psi_r dr + F_psi_v dv - [omega_in x] dpsi - C_b_n dbg
+// with F_vv = -[(2 omega_ie + omega_en) x] + [v x] d(omega_en)/dv, F_vr = [v x] d(2 omega_ie + omega_en)/dr
+// + dg/dr, F_psi_v = -d(omega_en)/dv, F_psi_r = -d(omega_in)/dr. The derivatives follow from Groves eqs.
+// 2.123 (Earth rate) and 5.44 (transport rate) with dL = dr_N / (R_N + h), dh = -dr_D, and the height
+// gradient of gravity dg_D/dh = -2 g / R (Groves eq. 14.69 with R = sqrt(R_N R_E)). F_rr is the
+// time derivative of the curvilinear mapping itself (terms of order v / R).
+EkfMatrix error_dynamics(const EkfState& x, const Vec3& f_ib_b_mps2) noexcept {
+  const Geodetic& p = x.nav.pos;
+  const Vec3& v = x.nav.v_eb_n_mps;
+  const Mat3& C = x.nav.C_b_n;
+  const double sL = std::sin(p.lat_rad), cL = std::cos(p.lat_rad), tL = sL / cL;
+  const RadiiOfCurvature radii = radii_from_sin_lat(sL);
+  const double RN = radii.R_N_m + p.h_m, RE = radii.R_E_m + p.h_m;
+  const Vec3 w_ie = omega_ie_n(sL, cL);
+  const Vec3 w_en = omega_en_n(radii, tL, p.h_m, v);
+  const double g = gravity_from_sin_cos_lat(sL, cL, p.h_m).z();
+  constexpr double we = wgs84::kEarthRate_radps;
+
+  Mat3 dwen_dv;
+  dwen_dv << 0.0, 1.0 / RE, 0.0,  //
+      -1.0 / RN, 0.0, 0.0,        //
+      0.0, -tL / RE, 0.0;
+  // Columns: d/d(dr_N), d/d(dr_E) (nothing depends on longitude), d/d(dr_D) = -d/dh.
+  Mat3 dwie_dr = Mat3::Zero();
+  dwie_dr.col(0) = Vec3(-we * sL, 0.0, -we * cL) / RN;
+  Mat3 dwen_dr = Mat3::Zero();
+  dwen_dr(2, 0) = -v.y() / (RE * cL * cL * RN);
+  dwen_dr.col(2) = -Vec3(-v.y() / (RE * RE), v.x() / (RN * RN), v.y() * tL / (RE * RE));
+
+  Mat3 F_rr = Mat3::Zero();
+  F_rr(0, 0) = -v.z() / RN;
+  F_rr(0, 2) = v.x() / RN;
+  F_rr(1, 0) = v.y() * tL / RN;
+  F_rr(1, 1) = -(v.z() / RE + v.x() * tL / RN);
+  F_rr(1, 2) = v.y() / RE;
+
+  Mat3 dg_dr = Mat3::Zero();
+  dg_dr(2, 2) = 2.0 * g / std::sqrt(radii.R_N_m * radii.R_E_m);
+
+  const Mat3 V = skew(v);
+  EkfMatrix F = EkfMatrix::Zero();
+  F.block<3, 3>(kPos, kPos) = F_rr;
+  F.block<3, 3>(kPos, kVel) = Mat3::Identity();
+  F.block<3, 3>(kVel, kPos) = V * (2.0 * dwie_dr + dwen_dr) + dg_dr;
+  F.block<3, 3>(kVel, kVel) = -skew(2.0 * w_ie + w_en) + V * dwen_dv;
+  F.block<3, 3>(kVel, kAtt) = -skew(C * f_ib_b_mps2);
+  F.block<3, 3>(kVel, kAccelBias) = -C;
+  F.block<3, 3>(kAtt, kPos) = -(dwie_dr + dwen_dr);
+  F.block<3, 3>(kAtt, kVel) = -dwen_dv;
+  F.block<3, 3>(kAtt, kAtt) = -skew(w_ie + w_en);
+  F.block<3, 3>(kAtt, kGyroBias) = -C;
+  return F;
+}
+
+// Phi P Phi^T = M + dt (F M^T)^T with M = Phi P = P + dt F P; both F products touch only F's nine
+// non-zero rows (about 1/5 of a dense 19 x 19 product each).
+EkfMatrix propagate_covariance(const EkfMatrix& P, const EkfMatrix& F, double dt_s) noexcept {
+  EkfMatrix M = P;
+  M.topRows<kNavRows>() += dt_s * nav_rows_times(F, P);
+  const EkfMatrix Mt = M.transpose();
+  M.leftCols<kNavRows>() += dt_s * nav_rows_times(F, Mt).transpose();
+  return M;
+}
+
+EkfVector process_noise_psd(const EkfProcessNoise& n) noexcept {
+  auto markov_psd = [](double sigma, double tau_s) {
+    return tau_s > 0.0 ? 2.0 * sigma * sigma / tau_s : 0.0;
+  };
+  EkfVector q = EkfVector::Zero();
+  q.segment<3>(kVel).setConstant(n.accel_vrw_mps_per_rts * n.accel_vrw_mps_per_rts);
+  q.segment<3>(kAtt).setConstant(n.gyro_arw_rad_per_rts * n.gyro_arw_rad_per_rts);
+  q.segment<3>(kGyroBias).setConstant(markov_psd(n.gyro_bias_sigma_radps, n.gyro_bias_tau_s) +
+                                      n.gyro_bias_rw_radps_per_rts * n.gyro_bias_rw_radps_per_rts);
+  q.segment<3>(kAccelBias)
+      .setConstant(markov_psd(n.accel_bias_sigma_mps2, n.accel_bias_tau_s) +
+                   n.accel_bias_rw_mps2_per_rts * n.accel_bias_rw_mps2_per_rts);
+  q(kOdoScale) = n.odo_scale_rw_per_rts * n.odo_scale_rw_per_rts;
+  q(kMountPitch) = q(kMountYaw) = n.mount_rw_rad_per_rts * n.mount_rw_rad_per_rts;
+  q(kBaroBias) = n.baro_bias_rw_m_per_rts * n.baro_bias_rw_m_per_rts;
+  return q;
+}
+
+StepStatus Ekf::predict(const ImuIncrement& imu) noexcept {
+  if (!std::isfinite(imu.dt_s) || !(imu.dt_s > 0.0)) {
+    bad_imu_ = true;
+    return StepStatus::kBadInterval;
+  }
+  if (!imu.dtheta_ib_b_rad.allFinite() || !imu.dv_ib_b_mps.allFinite()) {
+    bad_imu_ = true;
+    return StepStatus::kBadIncrement;
+  }
+  bad_imu_ = false;
+  const double dt = imu.dt_s;
+  context_.omega_ib_b_radps = imu.dtheta_ib_b_rad / dt;
+  f_ib_b_mps2_ = imu.dv_ib_b_mps / dt - x_.accel_bias_mps2;
+  if (!initialized_) return StepStatus::kOk;
+
+  // The error dynamics at the start of the interval, with the bias-corrected specific force.
+  const EkfMatrix F = error_dynamics(x_, f_ib_b_mps2_);
+
+  ImuIncrement corrected = imu;
+  corrected.dtheta_ib_b_rad -= x_.gyro_bias_radps * dt;
+  corrected.dv_ib_b_mps -= x_.accel_bias_mps2 * dt;
+  if (ins_stale_) {
+    // After feedback the mechanization restarts from the corrected state; it loses the previous
+    // increment of its two-sample coning/sculling terms for this one step (ins.hpp has no state reset).
+    ins_ = PrecisionNedIns(x_.nav);
+    ins_stale_ = false;
+  }
+  const StepStatus status = ins_.step(corrected);
+  if (status != StepStatus::kOk) {
+    bad_imu_ = true;
+    return status;
+  }
+  x_.nav = ins_.state();
+
+  // P+ = Phi P Phi^T + Q dt (Groves (2013) eq. 3.46 with the first-order discrete process noise).
+  P_ = propagate_covariance(P_, F, dt);
+  P_.diagonal() += process_noise_psd(config_.process) * dt;
+  condition_covariance();
+  return StepStatus::kOk;
+}
+
+}  // namespace navgw::nav

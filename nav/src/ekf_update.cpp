@@ -1,0 +1,249 @@
+// EKF initialisation, gated Joseph-form measurement updates, feedback, covariance conditioning and
+// integrity flags.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "navgw/nav/ekf.hpp"
+
+namespace navgw::nav {
+
+using namespace ekf;
+
+Ekf::Ekf(const EkfConfig& config) noexcept : config_(config), ins_(NavState{}) {
+  context_.mount_roll_rad = config.mount_roll_rad;
+  context_.imu_lever_arm_v_m = config.imu_lever_arm_v_m;
+  context_.gnss_lever_arm_b_m = config.gnss_lever_arm_b_m;
+}
+
+void Ekf::initialize(const EkfInitialState& initial) noexcept {
+  x_.nav = initial.nav;
+  x_.gyro_bias_radps = initial.gyro_bias_radps;
+  x_.accel_bias_mps2 = initial.accel_bias_mps2;
+  x_.odo_scale_error = initial.odo_scale_error;
+  x_.mount_pitch_rad = initial.mount_pitch_rad;
+  x_.mount_yaw_rad = initial.mount_yaw_rad;
+  x_.baro_bias_m = initial.baro_bias_m;
+  const EkfInitialSigma& s = config_.initial;
+  EkfVector sigma;
+  sigma.segment<3>(kPos).setConstant(s.position_m);
+  sigma.segment<3>(kVel).setConstant(s.velocity_mps);
+  // dpsi is resolved in NED: its north and east components tilt the body, the down component is heading.
+  sigma.segment<3>(kAtt) = Vec3(initial.sigma_level_rad, initial.sigma_level_rad, initial.sigma_heading_rad);
+  sigma.segment<3>(kGyroBias).setConstant(s.gyro_bias_radps);
+  sigma.segment<3>(kAccelBias).setConstant(s.accel_bias_mps2);
+  sigma(kOdoScale) = s.odo_scale;
+  sigma(kMountPitch) = sigma(kMountYaw) = s.mount_rad;
+  sigma(kBaroBias) = s.baro_bias_m;
+  P_ = sigma.cwiseAbs2().asDiagonal();
+  dx_.setZero();
+  ins_ = PrecisionNedIns(x_.nav);
+  x_.nav = ins_.state();  // the mechanization's orthonormal attitude
+  ins_stale_ = false;
+  health_ = {};
+  bad_imu_ = non_positive_variance_ = ceiling_hit_ = false;
+  initialized_ = true;
+  condition_covariance();
+}
+
+bool Ekf::fuse_scalar(double innovation, const EkfRow& H, double variance, double gate_sigma,
+                      double& ratio) noexcept {
+  const EkfVector PHt = P_ * H.transpose();
+  const double S = H.dot(PHt) + variance;
+  // The innovation against the errors already estimated in this epoch (sequential processing).
+  const double y = innovation - H.dot(dx_);
+  if (!(S > 0.0) || !std::isfinite(y)) {
+    ratio = std::numeric_limits<double>::infinity();
+    return false;
+  }
+  ratio = std::abs(y) / (std::sqrt(S) * gate_sigma);
+  if (ratio > 1.0) return false;
+  const EkfVector K = PHt / S;
+  dx_ += K * y;
+  // Joseph form, P+ = (I - K H) P (I - K H)^T + K R K^T, as two rank-one updates:
+  // B = (I - K H) P = P - K (P H^T)^T, then P+ = B - (B H^T) K^T + R K K^T. Valid for any gain.
+  EkfMatrix B = P_;
+  B.noalias() -= K * PHt.transpose();
+  const EkfVector BHt = B * H.transpose();
+  P_ = B;
+  P_.noalias() -= BHt * K.transpose();
+  P_.noalias() += variance * (K * K.transpose());
+  return true;
+}
+
+void Ekf::reset_states(const EkfRow& H, int state, double innovation, double variance) noexcept {
+  // The observed state takes the measured value: the error estimate absorbs the whole innovation, and its
+  // uncertainty becomes the measurement's, uncorrelated with the rest.
+  const double y = innovation - H.dot(dx_);
+  const double h = H(state);
+  dx_(state) += y / h;
+  P_.row(state).setZero();
+  P_.col(state).setZero();
+  P_(state, state) = variance / (h * h);
+}
+
+template <int M>
+UpdateResult Ekf::fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& innovation,
+                       const EkfJacobian<M>& H, const Eigen::Matrix<double, M, 1>& variance,
+                       int reset_state) noexcept {
+  UpdateResult result;
+  if (!initialized_) return result;
+  SensorHealth& health = health_[sensor_index(sensor)];
+  const SensorGate& gate = config_.gates[sensor_index(sensor)];
+  std::array<bool, static_cast<std::size_t>(M)> rejected{};
+  double max_ratio = 0.0;
+  for (int i = 0; i < M; ++i) {
+    double ratio = 0.0;
+    const auto ui = static_cast<std::size_t>(i);
+    if (fuse_scalar(innovation(i), H.row(i), variance(i), gate.gate_sigma, ratio)) {
+      ++result.fused;
+      ++health.accepted;
+    } else {
+      rejected[ui] = true;
+      ++result.rejected;
+      ++health.rejected;
+    }
+    max_ratio = std::max(max_ratio, ratio);
+  }
+  health.last_test_ratio = max_ratio;
+  health.last_rejected = result.rejected > 0;
+  health.consecutive_rejects = result.rejected > 0 ? health.consecutive_rejects + 1 : 0;
+  if (result.rejected > 0 && reset_state >= 0 && gate.reset_after_rejects > 0 &&
+      health.consecutive_rejects >= gate.reset_after_rejects) {
+    for (int i = 0; i < M; ++i) {
+      if (rejected[static_cast<std::size_t>(i)])
+        reset_states(H.row(i), reset_state + i, innovation(i), variance(i));
+    }
+    health.consecutive_rejects = 0;
+    ++health.resets;
+    result.reset = true;
+  }
+  apply_feedback();
+  return result;
+}
+
+void Ekf::apply_feedback() noexcept {
+  if (dx_.isZero(0.0)) return;
+  x_ = correct(x_, dx_);
+  dx_.setZero();
+  ins_stale_ = true;
+  condition_covariance();
+}
+
+void Ekf::condition_covariance() noexcept {
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  for (int i = 0; i < kStateCount; ++i) {
+    const double d = P_(i, i);
+    if (!(d > 0.0)) non_positive_variance_ = true;
+    const double floor2 = config_.sigma_floor(i) * config_.sigma_floor(i);
+    const double ceiling2 = config_.sigma_ceiling(i) * config_.sigma_ceiling(i);
+    if (!(d >= floor2)) {
+      // Adding to the diagonal keeps P positive semi-definite (also repairs a non-positive variance).
+      P_(i, i) = floor2;
+    } else if (d > ceiling2) {
+      // Scaling row and column i by k = sqrt(ceiling^2 / d) is a congruence: P stays positive semi-definite.
+      const double k = std::sqrt(ceiling2 / d);
+      P_.row(i) *= k;
+      P_.col(i) *= k;
+      ceiling_hit_ = true;
+    }
+  }
+}
+
+double Ekf::horizontal_sigma_m() const noexcept {
+  return std::sqrt(std::max(P_(kPos, kPos) + P_(kPos + 1, kPos + 1), 0.0));
+}
+
+std::uint32_t Ekf::flags() const noexcept {
+  std::uint32_t f = 0;
+  if (!initialized_) return flag_bit(EkfFlag::kNotInitialised);
+  const bool finite = P_.allFinite() && x_.nav.v_eb_n_mps.allFinite() && x_.nav.C_b_n.allFinite() &&
+                      std::isfinite(x_.nav.pos.lat_rad) && std::isfinite(x_.nav.pos.lon_rad) &&
+                      std::isfinite(x_.nav.pos.h_m) && x_.gyro_bias_radps.allFinite() &&
+                      x_.accel_bias_mps2.allFinite() && std::isfinite(x_.odo_scale_error) &&
+                      std::isfinite(x_.mount_pitch_rad) && std::isfinite(x_.mount_yaw_rad) &&
+                      std::isfinite(x_.baro_bias_m);
+  if (!finite) f |= flag_bit(EkfFlag::kNonFiniteState);
+  if (non_positive_variance_) f |= flag_bit(EkfFlag::kNonPositiveVariance);
+  if (ceiling_hit_) f |= flag_bit(EkfFlag::kCovarianceCeiling);
+  if (!(horizontal_sigma_m() <= config_.max_horizontal_sigma_m)) f |= flag_bit(EkfFlag::kPositionInvalid);
+  if (bad_imu_) f |= flag_bit(EkfFlag::kBadImu);
+  return f;
+}
+
+// ---- Measurement epochs
+// ------------------------------------------------------------------------------------
+
+UpdateResult Ekf::update_odometer(double speed_mps, bool use_speed) noexcept {
+  EkfJacobian<3> H;
+  UpdateResult total;
+  if (use_speed && std::isfinite(speed_mps)) {
+    const Vec3 h = odometer_nhc_model(x_, context_, &H);
+    const double sigma =
+        std::hypot(config_.noise.odometer_speed_mps, config_.noise.odometer_speed_rel * speed_mps);
+    total = fuse<1>(EkfSensor::kOdometer, Eigen::Matrix<double, 1, 1>(speed_mps - h.x()), H.topRows<1>(),
+                    Eigen::Matrix<double, 1, 1>(sigma * sigma), -1);
+  }
+  // The constraints with the state after the speed update's feedback.
+  const Vec3 h = odometer_nhc_model(x_, context_, &H);
+  const double sy = config_.noise.nhc_lateral_mps, sz = config_.noise.nhc_vertical_mps;
+  const UpdateResult nhc = fuse<2>(EkfSensor::kNonHolonomic, Eigen::Vector2d(-h.y(), -h.z()),
+                                   H.bottomRows<2>(), Eigen::Vector2d(sy * sy, sz * sz), -1);
+  total.fused = static_cast<std::uint8_t>(total.fused + nhc.fused);
+  total.rejected = static_cast<std::uint8_t>(total.rejected + nhc.rejected);
+  return total;
+}
+
+UpdateResult Ekf::update_zero_velocity() noexcept {
+  EkfJacobian<3> H;
+  const Vec3 h = zero_velocity_model(x_, &H);
+  const double s2 = config_.noise.zero_velocity_mps * config_.noise.zero_velocity_mps;
+  return fuse<3>(EkfSensor::kZeroVelocity, Vec3(-h), H, Vec3::Constant(s2), -1);
+}
+
+UpdateResult Ekf::update_zero_rate() noexcept {
+  EkfJacobian<3> H;
+  const Vec3 h = zero_rate_model(x_, context_, &H);
+  const double s2 = config_.noise.zero_rate_radps * config_.noise.zero_rate_radps;
+  return fuse<3>(EkfSensor::kZeroRate, Vec3(-h), H, Vec3::Constant(s2), -1);
+}
+
+UpdateResult Ekf::update_baro(double height_m) noexcept {
+  EkfJacobian<1> H;
+  const double h = baro_model(x_, &H);
+  const double s = config_.noise.baro_height_m;
+  return fuse<1>(EkfSensor::kBaro, Eigen::Matrix<double, 1, 1>(height_m - h), H,
+                 Eigen::Matrix<double, 1, 1>(s * s), kBaroBias);
+}
+
+UpdateResult Ekf::update_mag_heading(double true_heading_rad) noexcept {
+  EkfJacobian<1> H;
+  const double h = heading_model(x_, &H);
+  const double s = config_.noise.mag_heading_rad;
+  return fuse<1>(EkfSensor::kMagHeading, Eigen::Matrix<double, 1, 1>(wrap_pi(true_heading_rad - h)), H,
+                 Eigen::Matrix<double, 1, 1>(s * s), -1);
+}
+
+UpdateResult Ekf::update_gnss_position(const Geodetic& antenna, const Vec3& sigma_ned_m) noexcept {
+  EkfJacobian<3> H;
+  const Vec3 h = gnss_position_model(x_, context_, x_.nav.pos, &H);
+  const Vec3 z = curvilinear_ned(antenna, x_.nav.pos);
+  return fuse<3>(EkfSensor::kGnssPosition, Vec3(z - h), H, Vec3(sigma_ned_m.cwiseAbs2()), kPos);
+}
+
+UpdateResult Ekf::update_gnss_velocity(const Vec3& v_antenna_n_mps, const Vec3& sigma_ned_mps) noexcept {
+  EkfJacobian<3> H;
+  const Vec3 h = gnss_velocity_model(x_, context_, &H);
+  return fuse<3>(EkfSensor::kGnssVelocity, Vec3(v_antenna_n_mps - h), H, Vec3(sigma_ned_mps.cwiseAbs2()),
+                 kVel);
+}
+
+UpdateResult Ekf::update_odometry_yaw_rate(double yaw_rate_radps) noexcept {
+  EkfJacobian<1> H;
+  const double h = odometry_yaw_rate_model(x_, context_, &H);
+  const double s = config_.noise.odometry_yaw_rate_radps;
+  return fuse<1>(EkfSensor::kOdometryYawRate, Eigen::Matrix<double, 1, 1>(yaw_rate_radps - h), H,
+                 Eigen::Matrix<double, 1, 1>(s * s), -1);
+}
+
+}  // namespace navgw::nav

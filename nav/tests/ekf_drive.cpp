@@ -1,0 +1,317 @@
+#include "ekf_drive.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "navgw/nav/alignment.hpp"
+#include "navgw/nav/baro.hpp"
+#include "navgw/nav/earth.hpp"
+#include "navgw/nav/odometry.hpp"
+#include "navgw/nav/rotation.hpp"
+
+namespace navgw::nav::test {
+namespace {
+
+constexpr double kRestS = 40.0;
+constexpr double kKmh = 1.0 / 3.6;
+
+SimulatorConfig simulator_config(const DriveOptions& o) {
+  SimulatorConfig sc = default_simulator_config(o.grade);
+  sc.period_ns[stream_index(SimStream::kEsc)] = 0;
+  sc.period_ns[stream_index(SimStream::kSteering)] = 0;
+  sc.period_ns[stream_index(SimStream::kGear)] = 0;
+  sc.period_ns[stream_index(SimStream::kMagnetometer)] = 0;
+  sc.period_ns[stream_index(SimStream::kGnss)] = 100'000'000;
+  if (!o.baro) sc.period_ns[stream_index(SimStream::kBaro)] = 0;
+  sc.wheels.slip_events = o.slip_events;
+  if (o.matched_models) {
+    for (InertialTriadErrors* t : {&sc.imu.gyro, &sc.imu.accel}) {
+      t->scale_factor_sigma = 0.0;
+      t->cross_coupling_sigma = 0.0;
+    }
+    sc.imu.gyro_g_sensitivity_sigma = 0.0;
+    sc.gnss.correlation_time_s = 0.0;
+  }
+  return sc;
+}
+
+EkfConfig filter_config(const SimulatorConfig& sc, const DriveOptions& o) {
+  EkfConfig c;
+  c.process = process_noise_from_imu(sc.imu, o.bias_inflation);
+  c.initial.gyro_bias_radps = std::hypot(sc.imu.gyro.turn_on_bias_sigma, sc.imu.gyro.bias_instability_sigma);
+  c.initial.accel_bias_mps2 =
+      std::hypot(sc.imu.accel.turn_on_bias_sigma, sc.imu.accel.bias_instability_sigma);
+  c.initial.position_m = 1.5;
+  c.initial.velocity_mps = 0.05;
+  c.initial.odo_scale = 0.03;
+  c.initial.mount_rad = 0.01;
+  c.initial.baro_bias_m = 3.0;
+  // The simulated wheels: 0.02 m/s noise per wheel, no side slip (the constraints hold to the roll motion).
+  c.noise.odometer_speed_mps = o.matched_models ? 0.015 : 0.05;
+  c.noise.nhc_lateral_mps = c.noise.nhc_vertical_mps = o.matched_models ? 0.005 : 0.02;
+  const double dt = 1.0 / sc.imu.output_rate_hz;
+  c.noise.zero_rate_radps = 1.5 * sc.imu.gyro.noise_density / std::sqrt(dt);
+  return c;
+}
+
+double horizontal_error_m(const EkfState& x, const NavState& truth) {
+  return curvilinear_ned(x.nav.pos, truth.pos).head<2>().norm();
+}
+
+double heading_of(const Mat3& C_b_n) {
+  return std::atan2(C_b_n(1, 0), C_b_n(0, 0));
+}
+
+EkfState truth_state(const NavState& nav, const VehicleSimulator& sim) {
+  EkfState t;
+  t.nav = nav;
+  t.gyro_bias_radps = sim.imu().gyro_bias_radps();
+  t.accel_bias_mps2 = sim.imu().accel_bias_mps2();
+  const auto& r = sim.wheels().rolling_radius_m();
+  t.odo_scale_error =
+      0.5 * (r[wheel_index(WheelPosition::kRearLeft)] + r[wheel_index(WheelPosition::kRearRight)]) /
+          sim.wheels().config().nominal_radius_m -
+      1.0;
+  return t;
+}
+
+// What a gateway does with the sensors, around one Ekf.
+class Driver {
+ public:
+  Driver(const DriveOptions& o, const SimulatorConfig& sc, const VehicleGeometry& geometry)
+      : options_(o),
+        gnss_deweight_(
+            std::sqrt(1.0 + 2.0 * sc.gnss.correlation_time_s /
+                                (static_cast<double>(sc.period_ns[stream_index(SimStream::kGnss)]) * 1e-9))),
+        ekf_(filter_config(sc, o)),
+        detector_(StationaryDetectorConfig{}),
+        odometer_([&] {
+          OdometryConfig oc;
+          oc.geometry = geometry;
+          return oc;
+        }()) {}
+
+  Ekf& ekf() { return ekf_; }
+
+  void on_epoch(const SimEpoch& e) {
+    if (e.has(SimStream::kImu)) on_imu(e);
+    if (e.has(SimStream::kWheels)) on_wheels(e);
+    if (e.has(SimStream::kGnss)) on_gnss(e);
+    if (e.has(SimStream::kBaro)) on_baro(e);
+  }
+
+ private:
+  void on_imu(const SimEpoch& e) {
+    const ImuMeasurement& m = e.imu;
+    const ImuSample sample{m.t_s, m.omega_ib_b_radps, m.f_ib_b_mps2};
+    const StationaryStatus st = detector_.update(sample, max_wheel_mps_);
+    const bool at_rest = st.stationary && e.t_s - wheels_moving_at_s_ > 1.0;
+    if (!ekf_.initialized()) {
+      if (st.stationary && fix_) initialize(e, st);
+      return;
+    }
+    (void)ekf_.predict({m.t_s, m.dt_s, m.omega_ib_b_radps * m.dt_s, m.f_ib_b_mps2 * m.dt_s});
+    if (at_rest) {
+      (void)ekf_.update_zero_velocity();
+      (void)ekf_.update_zero_rate();
+    }
+  }
+
+  void initialize(const SimEpoch& e, const StationaryStatus& st) {
+    const double heading = heading_of(e.truth.nav.C_b_n) + options_.initial_heading_error_rad;
+    const CoarseAlignment a =
+        coarse_alignment(st.mean_f_ib_b_mps2, heading, 0.035, ekf_.config().initial.accel_bias_mps2,
+                         st.std_f_ib_b_mps2.norm() / 10.0);
+    EkfInitialState init;
+    init.nav.t_s = e.t_s;
+    init.nav.pos = fix_->pos;
+    init.nav.C_b_n = dcm_from_euler(a.attitude);
+    init.sigma_level_rad = a.sigma_level_rad;
+    init.sigma_heading_rad = a.sigma_heading_rad;
+    if (baro_height_m_) init.baro_bias_m = *baro_height_m_ - fix_->pos.h_m;
+    ekf_.initialize(init);
+  }
+
+  void on_wheels(const SimEpoch& e) {
+    OdometryInput in;
+    in.t_s = e.t_s;
+    in.wheel_speed = e.wheels.speed_mps;
+    if (ekf_.initialized()) {
+      const Vec3 w_v = ekf_.C_b_v() * ekf_.omega_ib_b_radps();
+      in.yaw_rate_radps = w_v.z();
+      in.specific_force_x_mps2 = (ekf_.C_b_v() * ekf_.f_ib_b_mps2()).x();
+      in.pitch_rad = euler_from_dcm(ekf_.state().nav.C_b_n).pitch_rad;
+    }
+    const OdometryOutput out = odometer_.update(in);
+    max_wheel_mps_ = 0.0;
+    for (double s : out.wheel_speed_mps)
+      max_wheel_mps_ = std::max(max_wheel_mps_, std::abs(s));
+    if (max_wheel_mps_ > 0.0) wheels_moving_at_s_ = e.t_s;
+    if (!ekf_.initialized() || !out.usable()) return;
+    const bool use_speed = out.trusted() || !options_.trust_odometer_flags;
+    (void)ekf_.update_odometer(out.speed_mps, use_speed);
+  }
+
+  void on_gnss(const SimEpoch& e) {
+    if (!e.gnss.fix) return;
+    GnssMeasurement g = e.gnss;
+    const double t = static_cast<double>(e.t_ns) * 1e-9;  // since the start
+    for (const GnssJump& j : options_.gnss_jumps) {
+      if (t >= j.start_s && t < j.start_s + j.duration_s) g.pos = geodetic_from_ned(j.offset_ned_m, g.pos);
+    }
+    fix_ = g;
+    if (!ekf_.initialized() || t >= options_.gnss_off_after_s) return;
+    const double k = gnss_deweight_;
+    (void)ekf_.update_gnss_position(
+        g.pos, k * Vec3(g.horizontal_accuracy_m, g.horizontal_accuracy_m, g.vertical_accuracy_m));
+    (void)ekf_.update_gnss_velocity(g.v_eb_n_mps, Vec3::Constant(g.speed_accuracy_mps));
+  }
+
+  void on_baro(const SimEpoch& e) {
+    baro_height_m_ = isa_pressure_altitude_m(e.baro.pressure_pa);
+    if (ekf_.initialized()) (void)ekf_.update_baro(*baro_height_m_);
+  }
+
+  DriveOptions options_;
+  // The filter treats GNSS position errors as white; a Gauss-Markov error of correlation time tau sampled
+  // every dt carries the information of white noise with sigma sqrt(1 + 2 tau / dt) as large.
+  double gnss_deweight_ = 1.0;
+  Ekf ekf_;
+  StationaryDetector detector_;
+  WheelOdometer odometer_;
+  double max_wheel_mps_ = 0.0;
+  double wheels_moving_at_s_ = -1e9;
+  std::optional<GnssMeasurement> fix_;
+  std::optional<double> baro_height_m_;
+};
+
+SegmentTrajectory build(const TrajectorySpec& spec) {
+  TrajectoryBuildResult r = SegmentTrajectory::build(spec);
+  return std::move(*r.trajectory);
+}
+
+}  // namespace
+
+TrajectorySpec test_drive(double drive_duration_s) {
+  TrajectorySpec spec;
+  spec.start.pos = {48.137154 * kDegToRad, 11.576124 * kDegToRad, 567.0};
+  spec.start.heading_rad = 60.0 * kDegToRad;
+  spec.vehicle.geometry = {2.7, 1.6, 1.6};
+  spec.vehicle.roll_per_lateral_accel_rad_per_mps2 = 4.0 * kDegToRad / 9.80665;
+  auto& s = spec.segments;
+  s.emplace_back(StopSegment{kRestS, true});
+  const int blocks = static_cast<int>(std::ceil(drive_duration_s / 130.0));
+  for (int b = 0; b < blocks; ++b) {
+    s.emplace_back(SpeedSegment{50 * kKmh, 1.5});
+    s.emplace_back(StraightSegment{250.0, 0.0});
+    s.emplace_back(SpeedSegment{20 * kKmh, 2.0});
+    s.emplace_back(TurnSegment{TurnDirection::kRight, 15.0, 90.0 * kDegToRad, 1.0});
+    s.emplace_back(SpeedSegment{60 * kKmh, 1.5});
+    s.emplace_back(StraightSegment{200.0, 0.0});
+    s.emplace_back(TurnSegment{TurnDirection::kLeft, 60.0, 90.0 * kDegToRad, 2.0});
+    s.emplace_back(SpeedSegment{0.0, 2.0});
+    s.emplace_back(StopSegment{8.0, false});
+    s.emplace_back(SpeedSegment{40 * kKmh, 1.5});
+    append_hill(s, 0.05, 300.0, 40.0);
+    s.emplace_back(SpeedSegment{25 * kKmh, 1.5});
+    s.emplace_back(TurnSegment{TurnDirection::kLeft, 20.0, 90.0 * kDegToRad, 1.0});
+    s.emplace_back(TurnSegment{TurnDirection::kRight, 20.0, 90.0 * kDegToRad, 1.0});
+    s.emplace_back(SpeedSegment{0.0, 2.0});
+    s.emplace_back(StopSegment{5.0, false});
+  }
+  return spec;
+}
+
+RestResult run_at_rest(ImuGrade grade, std::uint64_t seed, double rest_s, double heading_error_rad) {
+  DriveOptions o;
+  o.grade = grade;
+  o.seed = seed;
+  o.initial_heading_error_rad = heading_error_rad;
+  o.gnss_off_after_s = 0.0;  // GNSS only initialises the position
+  TrajectorySpec spec = test_drive(0.0);
+  std::get<StopSegment>(spec.segments.front()).duration_s = rest_s + 1.0;
+  const SegmentTrajectory trajectory = build(spec);
+  TrajectorySampler sampler(trajectory);
+  SimulatorConfig sc = simulator_config(o);
+  sc.max_duration_s = rest_s;
+  VehicleSimulator sim(sampler, sc, seed);
+  Driver driver(o, sc, spec.vehicle.geometry);
+  SimEpoch e;
+  RestResult r;
+  while (sim.next(e) == SimStatus::kOk) {
+    driver.on_epoch(e);
+    if (e.has(SimStream::kTruth)) r.truth = truth_state(e.truth.nav, sim);
+  }
+  const ImuErrorModel& m = sim.imu().switch_on_errors();
+  const Mat3 C_n_b = r.truth.nav.C_b_n.transpose();
+  const Vec3 f_b = -(C_n_b * gravity_n(r.truth.nav.pos));
+  const Vec3 w_b = C_n_b * omega_ie_n(r.truth.nav.pos.lat_rad);
+  r.truth.accel_bias_mps2 += m.M_a * f_b;
+  r.truth.gyro_bias_radps += m.M_g * w_b + m.G_g_radps_per_mps2 * f_b;
+  r.state = driver.ekf().state();
+  r.sigma = driver.ekf().sigmas();
+  return r;
+}
+
+DriveResult run_drive(const DriveOptions& o) {
+  const TrajectorySpec spec = test_drive(o.drive_duration_s);
+  const SegmentTrajectory trajectory = build(spec);
+  TrajectorySampler sampler(trajectory);
+  SimulatorConfig sc = simulator_config(o);
+  sc.max_duration_s = kRestS + o.drive_duration_s;
+  VehicleSimulator sim(sampler, sc, o.seed);
+  Driver driver(o, sc, spec.vehicle.geometry);
+  DriveResult r;
+  r.nees.assign(o.nees_times_s.size(), -1.0);
+  SimEpoch e;
+  double last_truth_t = 0.0;
+  std::size_t next_nees = 0;
+  while (sim.next(e) == SimStatus::kOk) {
+    driver.on_epoch(e);
+    if (!e.has(SimStream::kTruth) || !driver.ekf().initialized()) continue;
+    const double t = static_cast<double>(e.t_ns) * 1e-9;
+    const EkfState& x = driver.ekf().state();
+    const double err = horizontal_error_m(x, e.truth.nav);
+    if (t >= o.gnss_off_after_s) {
+      r.distance_after_gnss_m += std::abs(e.truth.speed_mps) * (t - last_truth_t);
+      r.max_horizontal_error_after_gnss_m = std::max(r.max_horizontal_error_after_gnss_m, err);
+    } else if (t > kRestS + 30.0) {
+      r.max_horizontal_error_with_gnss_m = std::max(r.max_horizontal_error_with_gnss_m, err);
+    }
+    last_truth_t = t;
+    const EkfState truth = truth_state(e.truth.nav, sim);
+    if (next_nees < o.nees_times_s.size() && t >= o.nees_times_s[next_nees]) {
+      const Eigen::Matrix<double, 9, 1> dx = error_between(x, truth).head<9>();
+      const Eigen::Matrix<double, 9, 9> P = driver.ekf().covariance().topLeftCorner<9, 9>();
+      r.nees[next_nees++] = dx.dot(P.ldlt().solve(dx));
+    }
+    r.final_horizontal_error_m = err;
+    r.final_heading_error_rad = wrap_pi(heading_of(x.nav.C_b_n) - heading_of(truth.nav.C_b_n));
+    r.final_height_error_m = x.nav.pos.h_m - truth.nav.pos.h_m;
+    r.odo_scale_truth = truth.odo_scale_error;
+    const ImuErrorModel& m = sim.imu().switch_on_errors();
+    r.gyro_bias_truth_radps =
+        truth.gyro_bias_radps + m.M_g * e.imu.omega_ib_b_radps + m.G_g_radps_per_mps2 * e.imu.f_ib_b_mps2;
+  }
+  const Ekf& f = driver.ekf();
+  r.final_horizontal_sigma_m = f.horizontal_sigma_m();
+  r.odo_scale_estimate = f.state().odo_scale_error;
+  r.odo_scale_sigma = f.sigmas()(ekf::kOdoScale);
+  r.gyro_bias_estimate_radps = f.state().gyro_bias_radps;
+  r.gyro_bias_sigma_radps = f.sigmas().segment<3>(ekf::kGyroBias);
+  r.flags = f.flags();
+  for (std::size_t i = 0; i < kEkfSensorCount; ++i)
+    r.health[i] = f.health(static_cast<EkfSensor>(i));
+  return r;
+}
+
+NeesBand nees_band_95(int dims, int runs) noexcept {
+  const double k = static_cast<double>(dims) * runs;
+  auto quantile = [k](double z) {
+    const double c = 2.0 / (9.0 * k);
+    return k * std::pow(1.0 - c + z * std::sqrt(c), 3.0);
+  };
+  return {quantile(-1.959964) / runs, quantile(1.959964) / runs};
+}
+
+}  // namespace navgw::nav::test

@@ -1,0 +1,85 @@
+#pragma once
+// A simulated drive through the EKF: the simulator (sensor_sim.hpp) on a segment trajectory feeds IMU,
+// wheel speeds, baro and GNSS to an Ekf the way a gateway would (coarse alignment at rest, ZUPT/ZARU when
+// the stationary detector and the wheels agree, odometer + NHC, GNSS for a while, then none), and the
+// run is scored against the exact truth. Shared by the EKF tests and the Monte-Carlo benchmark.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "navgw/nav/ekf.hpp"
+#include "navgw/nav/sensor_sim.hpp"
+#include "navgw/nav/trajectory.hpp"
+
+namespace navgw::nav::test {
+
+struct GnssJump {
+  double start_s = 0.0;
+  double duration_s = 0.0;
+  Vec3 offset_ned_m = Vec3::Zero();
+};
+
+struct DriveOptions {
+  ImuGrade grade = ImuGrade::kIndustrial;
+  std::uint64_t seed = 1;
+  double gnss_off_after_s = 1e9;  // GNSS used until this time (s since the start)
+  double drive_duration_s = 240.0;
+  bool baro = true;
+  // Errors the filter has no states for (scale factors, cross-coupling, g-sensitivity, correlated GNSS
+  // error) switched off, so that the filter's models match the simulation: the NEES runs need that.
+  bool matched_models = false;
+  bool trust_odometer_flags = true;  // false: fuse the odometer speed even when the odometer flags slip
+  double initial_heading_error_rad = 0.02;
+  std::vector<GnssJump> gnss_jumps;
+  std::vector<WheelSlipEvent> slip_events;
+  double bias_inflation = 3.0;
+  std::vector<double> nees_times_s;  // NEES of position, velocity, attitude at these times
+};
+
+struct DriveResult {
+  double distance_after_gnss_m = 0.0;  // path length since GNSS went off
+  double max_horizontal_error_after_gnss_m = 0.0;
+  double max_horizontal_error_with_gnss_m = 0.0;  // after the first 30 s of driving
+  double final_horizontal_error_m = 0.0;
+  double final_heading_error_rad = 0.0;
+  double final_height_error_m = 0.0;
+  double final_horizontal_sigma_m = 0.0;
+  double odo_scale_truth = 0.0;
+  double odo_scale_estimate = 0.0;
+  double odo_scale_sigma = 0.0;
+  // Effective gyro bias at the end, b_g + M_g omega + G_g f with the last IMU output (what the filter sees).
+  Vec3 gyro_bias_truth_radps = Vec3::Zero();
+  Vec3 gyro_bias_estimate_radps = Vec3::Zero();
+  Vec3 gyro_bias_sigma_radps = Vec3::Zero();
+  std::vector<double> nees;  // one per DriveOptions::nees_times_s
+  std::uint32_t flags = 0;
+  std::array<SensorHealth, kEkfSensorCount> health{};
+};
+
+// A parked start (alignment), then a drive with turns, stops, a hill and speeds up to 60 km/h; repeated
+// until drive_duration_s.
+[[nodiscard]] TrajectorySpec test_drive(double drive_duration_s);
+
+// The alignment at rest only: `rest_s` of standstill, returns the filter at the end.
+struct RestResult {
+  EkfState state;
+  EkfVector sigma;
+  // Truth with the biases the filter can observe at rest: the bias plus the scale-factor, cross-coupling
+  // and g-sensitivity errors acting on the constant specific force and Earth rate (imu_model.hpp),
+  // b_a + M_a f and b_g + M_g omega + G_g f.
+  EkfState truth;
+};
+[[nodiscard]] RestResult run_at_rest(ImuGrade grade, std::uint64_t seed, double rest_s,
+                                     double heading_error_rad);
+
+[[nodiscard]] DriveResult run_drive(const DriveOptions& options);
+
+// Two-sided 95 % band of the mean of `runs` NEES values of `dims` degrees of freedom each
+// (chi-square quantiles by the Wilson-Hilferty approximation).
+struct NeesBand {
+  double lower = 0.0;
+  double upper = 0.0;
+};
+[[nodiscard]] NeesBand nees_band_95(int dims, int runs) noexcept;
+
+}  // namespace navgw::nav::test
