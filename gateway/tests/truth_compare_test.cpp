@@ -99,7 +99,6 @@ TEST(TruthComparison, AConstantEastOffsetGivesThatHorizontalError) {
   EXPECT_NEAR(r.final_horizontal_percent, 100.0 * 3.0 / 997.5, 1e-4);
 }
 
-
 TEST(TruthComparison, HeadingErrorIsWrappedToPlusMinus180) {
   std::vector<TrajectoryPoint> truth = northbound_truth(1);
   truth[0].yaw_rad = truth[1].yaw_rad = -170.0 * kDegToRad;  // the Groves files' signed form
