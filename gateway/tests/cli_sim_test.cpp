@@ -49,8 +49,10 @@ std::uint8_t crc8_j1850_reference(const std::vector<std::uint8_t>& bytes) {
   std::uint8_t reg = 0xFF;
   for (std::uint8_t b : bytes) {
     reg ^= b;
-    for (int i = 0; i < 8; ++i)
-      reg = static_cast<std::uint8_t>((reg & 0x80U) != 0 ? (reg << 1U) ^ 0x1DU : reg << 1U);
+    for (int i = 0; i < 8; ++i) {
+      const unsigned r = reg;
+      reg = static_cast<std::uint8_t>((r & 0x80U) != 0U ? (r << 1U) ^ 0x1DU : r << 1U);
+    }
   }
   return static_cast<std::uint8_t>(reg ^ 0xFFU);
 }

@@ -10,7 +10,6 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 namespace navgw::gw::test {
@@ -22,17 +21,19 @@ struct Json {
   double number = 0.0;
   std::string string;
   std::vector<Json> array;
-  std::vector<std::pair<std::string, Json>> object;  // in document order
+  // Object members in document order, as two parallel lists (a vector of pairs would need Json complete).
+  std::vector<std::string> keys;
+  std::vector<Json> values;
 
   [[nodiscard]] bool has(std::string_view key) const {
-    for (const auto& [k, v] : object)
+    for (const std::string& k : keys)
       if (k == key) return true;
     return false;
   }
   // The member `key`; throws if this is not an object with that member.
   [[nodiscard]] const Json& operator[](std::string_view key) const {
-    for (const auto& [k, v] : object)
-      if (k == key) return v;
+    for (std::size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] == key) return values[i];
     throw std::runtime_error("no member '" + std::string(key) + "'");
   }
   [[nodiscard]] const Json& operator[](std::size_t i) const { return array.at(i); }
@@ -109,10 +110,10 @@ class JsonParser {
     }
     for (;;) {
       space();
-      std::string key = string();
+      v.keys.push_back(string());
       space();
       expect(':');
-      v.object.emplace_back(std::move(key), value());
+      v.values.push_back(value());
       space();
       if (peek() == ',') {
         ++pos_;

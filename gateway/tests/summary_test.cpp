@@ -112,11 +112,11 @@ TEST(SummaryJson, IsValidJsonWithTheFrameCountsAndTotals) {
   EXPECT_EQ(j["solutions"]["count"].number, 3.0);
   EXPECT_EQ(j["solutions"]["with_position"].number, 2.0);
   const test::Json& m = j["modes"];
-  ASSERT_EQ(m.object.size(), kNavModeCount);
+  ASSERT_EQ(m.keys.size(), kNavModeCount);
   EXPECT_NEAR(m["initialising"]["share"].number, 0.2, 1e-6);
   EXPECT_NEAR(m["navigating"]["seconds"].number, 8.0, 1e-6);
   double share = 0.0;
-  for (const auto& [name, mode] : m.object)
+  for (const test::Json& mode : m.values)
     share += mode["share"].number;
   EXPECT_NEAR(share, 1.0, 1e-5);
   EXPECT_FALSE(j.has("truth"));
