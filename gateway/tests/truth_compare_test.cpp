@@ -99,6 +99,27 @@ TEST(TruthComparison, AConstantEastOffsetGivesThatHorizontalError) {
   EXPECT_NEAR(r.final_horizontal_percent, 100.0 * 3.0 / 997.5, 1e-4);
 }
 
+TEST(TruthComparison, HeadingErrorsWrapAcrossNorth) {
+  // GIVEN a truth turning from 350 deg through north to 10 deg in one second
+  std::vector<TrajectoryPoint> truth = northbound_truth(1);
+  truth[0].yaw_rad = 350.0 * kDegToRad;
+  truth[1].yaw_rad = 10.0 * kDegToRad;
+  TruthComparison cmp(truth);
+  // WHEN solutions near the turn report headings on both sides of north
+  const nav::Geodetic g = nav::geodetic_from_ned({5.0, 0.0, 0.0}, kStart);
+  cmp.add(solution_at(g, 0.5, 359.0));   // truth at 0.5 s: 0 deg (the short way, not 180)
+  cmp.add(solution_at(g, 0.25, 1.0));    // truth 355 deg: error +6
+  cmp.add(solution_at(g, 0.75, 350.0));  // truth 5 deg: error -15
+  // THEN the errors are the small signed differences
+  ASSERT_EQ(cmp.samples().size(), 3U);
+  EXPECT_NEAR(cmp.samples()[0].heading_deg, -1.0, 1e-9);
+  EXPECT_NEAR(cmp.samples()[1].heading_deg, 6.0, 1e-9);
+  EXPECT_NEAR(cmp.samples()[2].heading_deg, -15.0, 1e-9);
+  // AND the interpolated yaw is reported in [-180, 180)
+  EXPECT_NEAR(cmp.truth_at(0.5).yaw_rad, 0.0, 1e-12);
+  EXPECT_NEAR(cmp.truth_at(0.25).yaw_rad * kRadToDeg, -5.0, 1e-9);
+}
+
 TEST(TruthComparison, HeadingErrorIsWrappedToPlusMinus180) {
   std::vector<TrajectoryPoint> truth = northbound_truth(1);
   truth[0].yaw_rad = truth[1].yaw_rad = -170.0 * kDegToRad;  // the Groves files' signed form
