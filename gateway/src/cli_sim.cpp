@@ -851,9 +851,12 @@ void run_sim(const SimArgs& a) {
   }
 
   const double simulated_s = sim.end_time_s() - truth_source.start_time_s();
-  std::uint64_t saturated = 0;
-  for (const BusMessage* m : all)
-    saturated += m->saturated();
+  std::string saturated;  // "MESSAGE count, ..." of the values clamped to their signal's range
+  for (const BusMessage* m : all) {
+    if (m->saturated() > 0) {
+      saturated += fmt::format("{}{} {}", saturated.empty() ? "" : ", ", m->name(), m->saturated());
+    }
+  }
   fmt::print(stderr, "navgw sim: scenario {} ({:.1f} s, {:.0f} m), {} IMU, seed {}\n", scenario.name,
              simulated_s, distance_m, nav::imu_grade_name(scenario.grade), a.seed);
   fmt::print(
@@ -861,7 +864,8 @@ void run_sim(const SimArgs& a) {
       a.out_log.empty() ? std::string(" (no --out-log)")
                         : fmt::format(" on {} -> {}", a.interface, a.out_log),
       truth_writer ? fmt::format("; truth {} rows -> {}", truth_writer->rows(), a.truth) : std::string(),
-      saturated > 0 ? fmt::format("; {} values saturated at their signal range", saturated) : std::string());
+      saturated.empty() ? std::string()
+                        : fmt::format("; values saturated at their signal range: {}", saturated));
   fmt::print(stderr, "  {:.1f} s of drive in {:.2f} s: {:.0f} s of drive per second\n", simulated_s, wall_s,
              simulated_s / std::max(wall_s, 1e-9));
 }
