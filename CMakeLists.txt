@@ -14,8 +14,25 @@ option(NAVGW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(NAVGW_BUILD_TESTS "Build unit and vcan tests" ON)
 option(NAVGW_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
 option(NAVGW_BUILD_FUZZERS "Build libFuzzer targets (clang only)" OFF)
-set(NAVGW_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+# The real and reference data sets (RAV4 log, CAN-logger drives, Groves' profiles) are read in place,
+# never copied into the tree. They sit next to the checkout (../shared/data) on our machines; elsewhere
+# pass -DNAVGW_SHARED_DATA=DIR or set the environment variable of that name.
+if(NOT DEFINED NAVGW_SHARED_DATA)
+  set(_navgw_data_candidates "$ENV{NAVGW_SHARED_DATA}" "${CMAKE_SOURCE_DIR}/../shared/data" "/work/shared/data")
+  set(_navgw_data "${CMAKE_SOURCE_DIR}/../shared/data")
+  foreach(_dir IN LISTS _navgw_data_candidates)
+    if(_dir AND EXISTS "${_dir}/comma2k19_rav4/can.log")
+      set(_navgw_data "${_dir}")
+      break()
+    endif()
+  endforeach()
+endif()
+set(NAVGW_SHARED_DATA "${_navgw_data}" CACHE PATH
     "Directory of the shared real/reference data sets (read in place, never copied)")
+if(NAVGW_BUILD_TESTS AND NOT EXISTS "${NAVGW_SHARED_DATA}/comma2k19_rav4/can.log")
+  message(WARNING "navgw: the shared data sets were not found at '${NAVGW_SHARED_DATA}'; the real-data "
+                  "tests will fail (test shared_data.present says why). Pass -DNAVGW_SHARED_DATA=DIR.")
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
 include(NavgwWarnings)
@@ -50,4 +67,9 @@ if(NAVGW_BUILD_TESTS)
   add_test(NAME architecture.pure_libraries
            COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/CheckPurity.cmake)
   set_tests_properties(architecture.pure_libraries PROPERTIES LABELS unit)
+  # Says plainly why the real-data tests fail when the data sets are not where the build looked.
+  add_test(NAME shared_data.present COMMAND test -r "${NAVGW_SHARED_DATA}/comma2k19_rav4/can.log"
+                                            -a -d "${NAVGW_SHARED_DATA}/groves_profiles"
+                                            -a -d "${NAVGW_SHARED_DATA}/css_canmod_gps")
+  set_tests_properties(shared_data.present PROPERTIES LABELS unit)
 endif()

@@ -136,12 +136,14 @@ TEST(TimeoutMonitor, Rav4PowertrainReplayLearnsCyclesWithoutFalseTimeouts) {
   // GIVEN every can0 id of the RAV4 log registered with a learned cycle, fed from the log and polled every
   // 10 ms of log time
   std::ifstream in(kSharedData + "/comma2k19_rav4/can.log");
+  ASSERT_TRUE(in) << kSharedData << "/comma2k19_rav4/can.log";
   CandumpReader reader(in);
   std::map<std::uint32_t, std::size_t> index;
   std::vector<CandumpRecord> frames;
   CandumpRecord r;
   while (reader.next(r) == ReadResult::kRecord)
     if (r.iface == "can0") frames.push_back(r);
+  ASSERT_FALSE(frames.empty());
   TimeoutMonitor monitor;
   for (const CandumpRecord& f : frames)
     if (!index.contains(f.frame.id)) index[f.frame.id] = monitor.add(f.frame.id, false);
