@@ -13,6 +13,8 @@ add_library(navgw_gateway
   src/dr_navigator.cpp
   src/ins_navigator.cpp
   src/output.cpp
+  src/output_quantities.cpp
+  src/solution_decoder.cpp
   src/pipeline.cpp
   src/state_file.cpp
   src/daemon.cpp
@@ -28,6 +30,7 @@ add_library(navgw_gateway
   src/column_expression.cpp
   src/log_tools.cpp
   src/cli_log.cpp
+  src/evaluate.cpp
 )
 add_library(navgw::gateway ALIAS navgw_gateway)
 target_include_directories(navgw_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -56,6 +59,7 @@ if(NAVGW_BUILD_TESTS)
       tests/plots_test.cpp
       tests/cli_log_test.cpp
       tests/replay_files_test.cpp
+      tests/solution_decoder_test.cpp
     LIBS navgw::gateway)
   # End-to-end tests of the command-line contracts run the real binary.
   add_dependencies(gateway_tests navgw)

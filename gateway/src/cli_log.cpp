@@ -1,5 +1,6 @@
 // `navgw log ...`: candump log tools — encode CSV columns as frames of a DBC message, merge logs in time
-// order. The work is in log_tools.cpp; this file parses arguments and chooses the streams.
+// order, evaluate a capture of the navigation output. The work is in log_tools.cpp and evaluate.cpp; this
+// file parses arguments and chooses the streams.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +14,7 @@
 #include "navgw/can/codec.hpp"
 #include "navgw/gateway/cli.hpp"
 #include "navgw/gateway/dbc_commands.hpp"
+#include "navgw/gateway/evaluate.hpp"
 #include "navgw/gateway/log_tools.hpp"
 
 namespace navgw::gw {
@@ -30,6 +32,16 @@ struct EncodeArgs {
   std::string checksum = "none";
   bool saturate = false;
   std::string out;
+};
+
+struct EvaluateArgs {
+  std::string dbc = "dbc/nav_output.dbc";
+  std::string capture;
+  std::string interface;
+  std::string truth;
+  std::string align_to;
+  std::string time_offset = "0";
+  std::string out = "navgw-evaluate";
 };
 
 struct MergeArgs {
@@ -111,11 +123,42 @@ void run_merge(const MergeArgs& a) {
   fmt::print(stderr, "navgw: merged {} frame(s) from {} log(s)\n", stats.frames, inputs.size());
 }
 
+void run_evaluate(const EvaluateArgs& a) {
+  EvaluateOptions o;
+  o.dbc = a.dbc;
+  o.capture = a.capture;
+  if (!a.interface.empty()) o.interface = a.interface;
+  if (!a.truth.empty()) o.truth = a.truth;
+  if (!a.align_to.empty()) o.align_to = a.align_to;
+  const std::optional<std::int64_t> offset_ns = parse_seconds_ns(a.time_offset);
+  if (!offset_ns) throw CliError(fmt::format("--time-offset '{}': not a number of seconds", a.time_offset));
+  o.time_offset_s = static_cast<double>(*offset_ns) * 1e-9;
+  o.out_dir = a.out;
+  EvaluateResult r;
+  try {
+    r = evaluate_nav_log(o);
+  } catch (const std::invalid_argument& e) {
+    throw CliError(e.what());
+  } catch (const std::runtime_error& e) {
+    throw CliError(e.what());
+  }
+  const SolutionDecoderCounters& c = r.decoder;
+  fmt::print(
+      "{} frames of the capture: {} navigation frames used, {} other ids, {} failed their CRC or alive "
+      "counter, {} short, {} bad log lines\n",
+      r.capture_records, c.used, c.other_id, c.rejected_e2e, c.short_frames, r.bad_log_lines);
+  fmt::print("{} solutions ({} epochs without SOLUTION_TIME); time offset {:.6f} s{}\n", c.epochs,
+             c.epochs_without_time, r.time_offset_s, a.align_to.empty() ? "" : " (measured)");
+  if (r.truth) fmt::print("{}\n", describe(*r.truth));
+  for (const auto& f : r.files)
+    fmt::print("wrote {}\n", f.string());
+}
+
 }  // namespace
 
 void add_log_commands(CLI::App& app) {
-  CLI::App* log =
-      app.add_subcommand("log", "candump log tools: CSV columns to CAN frames, time-ordered merge");
+  CLI::App* log = app.add_subcommand(
+      "log", "candump log tools: CSV columns to CAN frames, time-ordered merge, output evaluation");
   log->require_subcommand(1);
 
   auto e = std::make_shared<EncodeArgs>();
@@ -170,6 +213,25 @@ void add_log_commands(CLI::App& app) {
                    "Digits after the seconds' point (default 6, up to 9)")
       ->check(CLI::Range(0, 9));
   merge->callback([m] { run_merge(*m); });
+
+  auto v = std::make_shared<EvaluateArgs>();
+  CLI::App* evaluate = log->add_subcommand(
+      "evaluate",
+      "Decode a capture of navgw's output frames (candump -L of the bus, or a replay's nav.log) back into "
+      "solutions and write trajectory.csv/.gpx/.geojson, summary.json and plots; with --truth, the errors "
+      "against it. --align-to the log that was played (canplayer) puts the solutions on its time base.\n"
+      "  candump -L vcan0 > capture.log & canplayer -I drive.log vcan0=can0 ...\n"
+      "  navgw log evaluate capture.log --interface vcan0 --align-to drive.log --truth truth.csv --out eval");
+  evaluate->add_option("capture", v->capture, "candump -L log of the bus")->required();
+  evaluate->add_option("--dbc", v->dbc, "the output contract (default dbc/nav_output.dbc)");
+  evaluate->add_option("--interface", v->interface, "only frames of this interface (default: all)");
+  evaluate->add_option("--truth", v->truth, "reference trajectory CSV (Groves layout)");
+  evaluate->add_option("--align-to", v->align_to,
+                       "the log played onto the bus: measures the capture-to-log time offset");
+  evaluate->add_option("--time-offset", v->time_offset,
+                       "seconds subtracted from solution times (default 0; ignored with --align-to)");
+  evaluate->add_option("--out", v->out, "output directory (default navgw-evaluate)");
+  evaluate->callback([v] { run_evaluate(*v); });
 }
 
 }  // namespace navgw::gw

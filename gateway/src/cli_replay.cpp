@@ -56,14 +56,7 @@ void add_replay_commands(CLI::App& app) {
                c.rejected_checksum, c.rejected_counter, c.rejected_length, c.rejected_range,
                c.rejected_invalid, c.timeouts);
     fmt::print("{} output frames\n", r.output_frames);
-    if (r.truth) {
-      fmt::print(
-          "against truth: horizontal error rms {:.2f} m, max {:.2f} m, final {:.2f} m = {:.3f} % of {:.1f} "
-          "m; "
-          "heading error rms {:.3f} deg\n",
-          r.truth->horizontal_m.rms, r.truth->horizontal_m.max_abs, r.truth->horizontal_m.last,
-          r.truth->final_horizontal_percent, r.truth->truth_distance_m, r.truth->heading_deg.rms);
-    }
+    if (r.truth) fmt::print("{}\n", describe(*r.truth));
     for (const auto& f : r.files)
       fmt::print("wrote {}\n", f.string());
   });

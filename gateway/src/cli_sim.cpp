@@ -7,7 +7,8 @@
 //             [--imu-rate HZ] [--truth-rate HZ] [--duration S] [--gnss] [--dbc FILE] [--out-log LOG]
 //             [--interface NAME] [--start-time EPOCH_S] [--truth CSV] [--signals CSV] [--list]
 //
-// Time: the truth and --signals files use the scenario's time t (seconds from its start); log frames are
+// Time: everything shares the log's time base, so `navgw replay --truth` compares without an offset: the
+// truth and --signals rows are at start-time + t (t: seconds from the scenario start); log frames are
 // stamped start-time + t + latency, where each message's constant latency is the time its transmission
 // would end if every message were queued at once at its cycle instant, in CAN-id (arbitration) order at
 // the DBC's Baudrate. Each message is sampled at multiples of its GenMsgCycleTime (the IMU at --imu-rate
@@ -720,11 +721,12 @@ void run_sim(const SimArgs& a) {
   std::optional<TrajectoryCsvWriter> truth_writer;
   if (truth_csv) truth_writer.emplace(*truth_csv);
   if (signals_csv) *signals_csv << "t,message,signal,value\n";
+  const double start_s = static_cast<double>(*start_ns) * 1e-9;
   FrameQueue queue(log_writer ? &*log_writer : nullptr, a.interface);
 
   const auto emit = [&](BusMessage& m, std::int64_t t_ns, double t_s) {
     queue.push(*start_ns + t_ns + m.latency_ns(), m.encode());
-    if (signals_csv) m.write_signals(*signals_csv, t_s);
+    if (signals_csv) m.write_signals(*signals_csv, start_s + t_s);
   };
   const auto direction_label = [](nav::WheelDirection d) {
     switch (d) {
@@ -770,8 +772,8 @@ void run_sim(const SimArgs& a) {
     if (e.has(SimStream::kTruth) && truth_writer) {
       const nav::Euler eu = nav::euler_from_dcm(e.truth.nav.C_b_n);
       const nav::Vec3& v = e.truth.nav.v_eb_n_mps;
-      truth_writer->write({t, e.truth.nav.pos.lat_rad, e.truth.nav.pos.lon_rad, e.truth.nav.pos.h_m, v.x(),
-                           v.y(), v.z(), eu.roll_rad, eu.pitch_rad, eu.yaw_rad});
+      truth_writer->write({start_s + t, e.truth.nav.pos.lat_rad, e.truth.nav.pos.lon_rad, e.truth.nav.pos.h_m,
+                           v.x(), v.y(), v.z(), eu.roll_rad, eu.pitch_rad, eu.yaw_rad});
     }
     if (e.has(SimStream::kImu)) {
       const double status_value = e.imu.saturated ? 2.0 : 0.0;

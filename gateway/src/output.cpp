@@ -13,123 +13,6 @@
 #include "navgw/can/e2e_dbc.hpp"
 
 namespace navgw::gw {
-namespace {
-
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-
-double bit(std::uint8_t flags, std::uint8_t mask) {
-  return (flags & mask) != 0 ? 1.0 : 0.0;
-}
-
-// The quantity behind each output signal name (dbc/nav_output.dbc). Units are the DBC's: degrees for
-// latitude/longitude, radians for attitude, deg/s for gyro biases, seconds for times.
-struct Quantity {
-  std::string_view name;
-  double (*get)(const Solution&, const OutputDiagnostics&, double slot_s);
-};
-
-#define NAVGW_Q(NAME, EXPR)                                                       \
-  Quantity {                                                                      \
-    NAME, [](const Solution& s, const OutputDiagnostics& d, double t) -> double { \
-      (void)s;                                                                    \
-      (void)d;                                                                    \
-      (void)t;                                                                    \
-      return EXPR;                                                                \
-    }                                                                             \
-  }
-
-const std::array kQuantities{
-    NAVGW_Q("NAV_MODE", static_cast<double>(s.mode)),
-    NAVGW_Q("ATTITUDE_VALID", bit(s.valid, kAttitudeValid)),
-    NAVGW_Q("HEADING_VALID", bit(s.valid, kHeadingValid)),
-    NAVGW_Q("VELOCITY_VALID", bit(s.valid, kVelocityValid)),
-    NAVGW_Q("POSITION_VALID", bit(s.valid, kPositionValid)),
-    NAVGW_Q("ALTITUDE_VALID", bit(s.valid, kAltitudeValid)),
-    NAVGW_Q("CALIBRATION_VALID", bit(s.valid, kCalibrationValid)),
-    NAVGW_Q("ALIGNMENT_CONVERGED", bit(s.valid, kAlignmentConverged)),
-    NAVGW_Q("NUMERICAL_FAULT", bit(s.valid, kNumericalFault)),
-    NAVGW_Q("WHEELS_USED", bit(s.used, kSensorWheels)),
-    NAVGW_Q("IMU_USED", bit(s.used, kSensorImu)),
-    NAVGW_Q("ESC_USED", bit(s.used, kSensorEsc)),
-    NAVGW_Q("BARO_USED", bit(s.used, kSensorBaro)),
-    NAVGW_Q("MAG_USED", bit(s.used, kSensorMag)),
-    NAVGW_Q("GNSS_USED", bit(s.used, kSensorGnss)),
-    NAVGW_Q("GEAR_USED", bit(s.used, kSensorGear)),
-    NAVGW_Q("STEERING_USED", bit(s.used, kSensorSteering)),
-    NAVGW_Q("WHEELS_TIMEOUT", bit(s.timed_out, kSensorWheels)),
-    NAVGW_Q("IMU_TIMEOUT", bit(s.timed_out, kSensorImu)),
-    NAVGW_Q("ESC_TIMEOUT", bit(s.timed_out, kSensorEsc)),
-    NAVGW_Q("BARO_TIMEOUT", bit(s.timed_out, kSensorBaro)),
-    NAVGW_Q("MAG_TIMEOUT", bit(s.timed_out, kSensorMag)),
-    NAVGW_Q("GNSS_TIMEOUT", bit(s.timed_out, kSensorGnss)),
-    NAVGW_Q("GEAR_TIMEOUT", bit(s.timed_out, kSensorGear)),
-    NAVGW_Q("STEERING_TIMEOUT", bit(s.timed_out, kSensorSteering)),
-    NAVGW_Q("ZUPT_ACTIVE", bit(s.events, kZuptActive)),
-    NAVGW_Q("ZARU_ACTIVE", bit(s.events, kZaruActive)),
-    NAVGW_Q("WHEEL_SLIP", bit(s.events, kWheelSlip)),
-    NAVGW_Q("MAG_DISTURBED", bit(s.events, kMagDisturbed)),
-    NAVGW_Q("ODOMETER_REJECTED", bit(s.events, kOdometerRejected)),
-    NAVGW_Q("BARO_REJECTED", bit(s.events, kBaroRejected)),
-    NAVGW_Q("MAG_REJECTED", bit(s.events, kMagRejected)),
-    NAVGW_Q("GNSS_REJECTED", bit(s.events, kGnssRejected)),
-    NAVGW_Q("VALID_FLAGS", s.valid),
-    NAVGW_Q("USED_FLAGS", s.used),
-    NAVGW_Q("TIMEOUT_FLAGS", s.timed_out),
-    NAVGW_Q("EVENT_FLAGS", s.events),
-    NAVGW_Q("DEAD_RECKONING_TIME", s.dead_reckoning_s),
-    NAVGW_Q("SOLUTION_TIME", t),
-    NAVGW_Q("LATITUDE", s.lat_rad* kRadToDeg),
-    NAVGW_Q("LONGITUDE", s.lon_rad* kRadToDeg),
-    NAVGW_Q("ALTITUDE", s.h_m),
-    NAVGW_Q("NORTH_ACCURACY", s.sigma_north_m),
-    NAVGW_Q("EAST_ACCURACY", s.sigma_east_m),
-    NAVGW_Q("ALTITUDE_ACCURACY", s.sigma_down_m),
-    NAVGW_Q("VELOCITY_N", s.vn_mps),
-    NAVGW_Q("VELOCITY_E", s.ve_mps),
-    NAVGW_Q("VELOCITY_D", s.vd_mps),
-    NAVGW_Q("VELOCITY_N_ACCURACY", s.sigma_vn_mps),
-    NAVGW_Q("VELOCITY_E_ACCURACY", s.sigma_ve_mps),
-    NAVGW_Q("VELOCITY_D_ACCURACY", s.sigma_vd_mps),
-    NAVGW_Q("VELOCITY_ACCURACY", std::sqrt(s.sigma_vn_mps* s.sigma_vn_mps + s.sigma_ve_mps * s.sigma_ve_mps +
-                                           s.sigma_vd_mps * s.sigma_vd_mps)),
-    NAVGW_Q("ROLL", s.roll_rad),
-    NAVGW_Q("PITCH", s.pitch_rad),
-    NAVGW_Q("HEADING", s.heading_rad),
-    NAVGW_Q("ROLL_ACCURACY", s.sigma_roll_rad),
-    NAVGW_Q("PITCH_ACCURACY", s.sigma_pitch_rad),
-    NAVGW_Q("HEADING_ACCURACY", s.sigma_heading_rad),
-    NAVGW_Q("RATE_X", s.rate_x_radps),
-    NAVGW_Q("RATE_Y", s.rate_y_radps),
-    NAVGW_Q("RATE_Z", s.rate_z_radps),
-    NAVGW_Q("ACCEL_X", s.accel_x_mps2),
-    NAVGW_Q("ACCEL_Y", s.accel_y_mps2),
-    NAVGW_Q("ACCEL_Z", s.accel_z_mps2),
-    NAVGW_Q("DISTANCE", std::abs(s.distance_m)),
-    NAVGW_Q("SPEED", s.speed_mps),
-    NAVGW_Q("ODO_SCALE_ERROR", s.odo_scale_error),
-    NAVGW_Q("MOUNT_YAW", s.mount_yaw_rad),
-    NAVGW_Q("BARO_BIAS", s.baro_bias_m),
-    NAVGW_Q("GYRO_BIAS_X", s.gyro_bias_x_radps* kRadToDeg),
-    NAVGW_Q("GYRO_BIAS_Y", s.gyro_bias_y_radps* kRadToDeg),
-    NAVGW_Q("GYRO_BIAS_Z", s.gyro_bias_z_radps* kRadToDeg),
-    NAVGW_Q("ACCEL_BIAS_X", s.accel_bias_x_mps2),
-    NAVGW_Q("ACCEL_BIAS_Y", s.accel_bias_y_mps2),
-    NAVGW_Q("ACCEL_BIAS_Z", s.accel_bias_z_mps2),
-    NAVGW_Q("REJECTED_CHECKSUM", static_cast<double>(d.rejected_checksum % 4096)),
-    NAVGW_Q("REJECTED_COUNTER", static_cast<double>(d.rejected_counter % 4096)),
-    NAVGW_Q("REJECTED_LENGTH", static_cast<double>(d.rejected_length % 256)),
-    NAVGW_Q("REJECTED_RANGE", static_cast<double>(d.rejected_range % 256)),
-    NAVGW_Q("TX_DROPPED", static_cast<double>(d.tx_dropped % 256)),
-};
-#undef NAVGW_Q
-
-const Quantity* find_quantity(std::string_view name) {
-  const auto it =
-      std::find_if(kQuantities.begin(), kQuantities.end(), [&](const Quantity& q) { return q.name == name; });
-  return it == kQuantities.end() ? nullptr : &*it;
-}
-
-}  // namespace
 
 OutputScheduler::OutputScheduler(const OutputConfig& config, std::shared_ptr<const can::Database> database)
     : database_(std::move(database)), codec_(std::make_unique<can::Codec>(database_)) {
@@ -171,7 +54,7 @@ OutputScheduler::OutputScheduler(const OutputConfig& config, std::shared_ptr<con
       const std::string& sig = m.signals()[i].name;
       // The protector fills the E2E fields after encoding.
       if (e2e.profile && (sig == "CRC" || sig == "CHECKSUM" || sig == "ALIVE" || sig == "COUNTER")) continue;
-      const Quantity* q = find_quantity(sig);
+      const OutputQuantity* q = find_output_quantity(sig);
       if (q == nullptr)
         throw ConfigError(fmt::format("{}: {}.{} is not a quantity navgw publishes", dbc, m.name(), sig));
       s.fields.push_back({i, q->get});

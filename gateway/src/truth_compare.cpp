@@ -1,5 +1,7 @@
 #include "navgw/gateway/truth_compare.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -172,6 +174,14 @@ TruthComparisonReport TruthComparison::report() const {
   r.final_horizontal_percent =
       r.truth_distance_m > 0.0 ? 100.0 * r.horizontal_m.last / r.truth_distance_m : kNaN;
   return r;
+}
+
+std::string describe(const TruthComparisonReport& r) {
+  return fmt::format(
+      "against truth ({} solutions): horizontal error rms {:.2f} m, max {:.2f} m, final {:.2f} m = {:.3f} % "
+      "of {:.1f} m; vertical rms {:.2f} m; heading rms {:.3f} deg",
+      r.compared, r.horizontal_m.rms, r.horizontal_m.max_abs, r.horizontal_m.last, r.final_horizontal_percent,
+      r.truth_distance_m, r.vertical_m.rms, r.heading_deg.rms);
 }
 
 }  // namespace navgw::gw

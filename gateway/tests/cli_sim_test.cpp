@@ -193,24 +193,26 @@ TEST(SimCli, LogDecodesToTheSensorValuesWithValidE2eAndExactCycles) {
         ++checked_values;
       }
       // The frame's stamp is its sample time plus the message's constant bus latency (under 3 ms).
-      const double latency_s =
-          static_cast<double>(m.t_ns[i] - 1'600'000'000'500'000'000) * 1e-9 - rows[i * per_frame].t_s;
+      const double latency_s = static_cast<double>(m.t_ns[i]) * 1e-9 - rows[i * per_frame].t_s;
       ASSERT_GT(latency_s, 0.0);
       ASSERT_LT(latency_s, 0.003);
     }
   }
   EXPECT_GT(checked_values, 100000U);
 
-  // The truth: 100 Hz from the scenario start (Berlin, parked, heading north) in the Groves layout.
+  // The truth: 100 Hz from the scenario start (Berlin, parked, heading north) in the Groves layout, on the
+  // log's time base.
   const TrajectoryLoad t = load_trajectory_csv(truth);
   ASSERT_TRUE(t.ok()) << t.error->to_string(truth);
+  EXPECT_NEAR(t.points.front().t_s, 1600000000.5, 1e-6);
   EXPECT_NEAR(t.points.front().lat_rad * nav::kRadToDeg, 52.520008, 1e-12);
   EXPECT_NEAR(t.points.front().lon_rad * nav::kRadToDeg, 13.404954, 1e-12);
-  EXPECT_NEAR(t.points[1].t_s - t.points[0].t_s, 0.01, 1e-12);
+  EXPECT_NEAR(t.points[1].t_s - t.points[0].t_s, 0.01, 1e-6);
   // The wheels agree with the truth: rear-wheel mean speed (km/h) vs truth speed at the same instant.
   const std::vector<SignalRow>& wheels = encoded.at("WHEEL_SPEEDS");
   for (std::size_t i = 0; i + 3 < wheels.size(); i += 4) {
-    const std::size_t row = static_cast<std::size_t>(std::llround(wheels[i].t_s / 0.01));
+    const std::size_t row =
+        static_cast<std::size_t>(std::llround((wheels[i].t_s - t.points.front().t_s) / 0.01));
     if (row >= t.points.size()) break;
     const TrajectoryPoint& p = t.points[row];
     const double speed_kmh = std::hypot(p.vn_mps, p.ve_mps, p.vd_mps) * 3.6;
@@ -293,7 +295,7 @@ radius_error_percent = [1, 1, 1, 1]
   const TrajectoryLoad t = load_trajectory_csv(truth);
   ASSERT_TRUE(t.ok());
   // 25 m accelerating + 475 m + 12.5 m braking = 512.5 m due east along the equator: 5 + 47.5 + 2.5 + 2 s.
-  EXPECT_NEAR(t.points.back().t_s, 57.0, 1e-9);
+  EXPECT_NEAR(t.points.back().t_s, 1700000000.0 + 57.0, 1e-6);  // on the default --start-time
   EXPECT_NEAR((t.points.back().lon_rad - 30.0 * nav::kDegToRad) * (nav::wgs84::kSemiMajorAxis_m + 100.0),
               512.5, 1e-6);
 

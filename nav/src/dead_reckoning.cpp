@@ -144,19 +144,14 @@ void DeadReckoner::advance_position(double ds_m, double dt_s, double heading_pre
       }
       pitch_prev_rad_ = in.pitch_rad;
     } else {
-      if (in.height_m && height_prev_m_) {
-        const double dh_m = *in.height_m - *height_prev_m_;
-        if (std::abs(dh_m) > std::abs(ds_m)) {
-          set_flag(solution_.flags, DrFlag::kHeightChangeExceedsDistance);
-          horizontal_m = 0.0;
-        } else {
-          horizontal_m = std::copysign(std::sqrt(ds_m * ds_m - dh_m * dh_m), ds_m);
-        }
-        down_m = -dh_m;
-      } else if (!in.height_m) {
+      path_m_ += std::abs(ds_m);
+      if (in.height_m) {
+        update_grade(*in.height_m);
+      } else {
         set_flag(solution_.flags, DrFlag::kVerticalInputMissing);
       }
-      height_prev_m_ = in.height_m;  // a gap restarts the differencing: dh must span the same step as ds
+      horizontal_m = ds_m * std::sqrt(1.0 - sin_grade_ * sin_grade_);
+      down_m = -std::abs(ds_m) * sin_grade_;
     }
   }
   horizontal_m *= chord;
@@ -175,6 +170,31 @@ void DeadReckoner::advance_position(double ds_m, double dt_s, double heading_pre
     pos.lat_rad += dr_n.x() / (r.R_N_m + h_mid);
     pos.lon_rad = keep_in_pi(pos.lon_rad + dr_n.y() / ((r.R_E_m + h_mid) * std::cos(lat_mid)));
     pos.h_m -= dr_n.z();
+  }
+}
+
+void DeadReckoner::update_grade(double h_m) noexcept {
+  // A grade steeper than 1:2 is no road: the height source glitched.
+  constexpr double kMaxSinGrade = 0.5;
+  const std::size_t n = heights_.size();
+  const std::size_t newest = (heights_next_ + n - 1) % n;
+  if (heights_count_ == 0 || path_m_ - heights_[newest].path_m >= config_.grade_baseline_m / 16.0) {
+    heights_[heights_next_] = {path_m_, h_m};
+    heights_next_ = (heights_next_ + 1) % n;
+    heights_count_ = std::min(heights_count_ + 1, n);
+  }
+  // The newest sample at least one baseline behind; until there is one the grade stays as it is (level).
+  for (std::size_t k = 1; k <= heights_count_; ++k) {
+    const HeightSample& old = heights_[(heights_next_ + n - k) % n];
+    const double span_m = path_m_ - old.path_m;
+    if (span_m < config_.grade_baseline_m) continue;
+    const double sin_grade = (h_m - old.h_m) / span_m;
+    if (std::abs(sin_grade) > kMaxSinGrade) {
+      set_flag(solution_.flags, DrFlag::kHeightChangeExceedsDistance);
+    } else {
+      sin_grade_ = sin_grade;
+    }
+    return;
   }
 }
 

@@ -371,7 +371,9 @@ TEST(DeadReckoning, PitchResolvesTheIncrementIn3D) {
   EXPECT_NEAR(s.position->h_m, 100.0 + d * std::sin(pitch), 1e-9);
 }
 
-TEST(DeadReckoning, HeightSourceSplitsTheIncrementIn3D) {
+// GIVEN a 3 % climb with exact heights, THEN once one grade baseline (20 m) has been travelled the
+// increments split by the exact grade; the first baseline is taken level.
+TEST(DeadReckoning, HeightSourceSplitsTheIncrementByTheGradeOverTheBaseline) {
   const double pitch = 3.0 * kDegToRad;
   DeadReckoningConfig dc;
   dc.dimension = DrDimension::k3D;
@@ -382,22 +384,48 @@ TEST(DeadReckoning, HeightSourceSplitsTheIncrementIn3D) {
     in.t_s = k * kDt;
     in.speed_mps = 10.0;
     in.yaw_rate_radps = 0.0;
-    in.height_m = 50.0 + 10.0 * in.t_s * std::sin(pitch);  // e.g. a calibrated baro
+    in.height_m = 50.0 + dr.solution().distance_m * std::sin(pitch);  // the height at the step's start
+    in.height_m = *in.height_m + 10.0 * kDt * std::sin(pitch);        // ... plus this step's climb
     dr.step(in);
   }
-  // The first height sample only starts the differencing: one 10 cm step is taken level.
-  const double d_climb = 10.0 * (10.0 - kDt);
-  EXPECT_NEAR(dr.solution().r_n_m.z(), -d_climb * std::sin(pitch), 1e-9);
-  EXPECT_NEAR(dr.solution().r_n_m.x(), d_climb * std::cos(pitch) + 10.0 * kDt, 1e-9);
+  // 100 m travelled; the grade is known from the step that completes 20 m, to within one 0.1 m step.
+  const double d_climb = 100.0 - dc.grade_baseline_m;
+  EXPECT_NEAR(dr.solution().r_n_m.z(), -d_climb * std::sin(pitch), 0.1 * std::sin(pitch) + 1e-9);
+  EXPECT_NEAR(dr.solution().r_n_m.x(), d_climb * std::cos(pitch) + dc.grade_baseline_m,
+              0.1 * (1.0 - std::cos(pitch)) + 1e-9);
   DrInput jump;
   jump.t_s = 10.01;
   jump.speed_mps = 10.0;
   jump.yaw_rate_radps = 0.0;
-  jump.height_m = 80.0;  // 28 m in 10 cm: a baro glitch
+  jump.height_m = 80.0;  // 25 m above the road: a baro glitch
   EXPECT_TRUE(dr.step(jump).has(DrFlag::kHeightChangeExceedsDistance));
   jump.t_s = 10.02;
   jump.height_m.reset();
   EXPECT_TRUE(dr.step(jump).has(DrFlag::kVerticalInputMissing));
+}
+
+// GIVEN a level road and a barometer with 0.2 m of noise at 25 Hz under a 100 Hz dead reckoner (more
+// height noise per sample than travel per step), THEN the horizontal distance is the travelled distance
+// to 0.1 % and the vertical error stays within a metre.
+TEST(DeadReckoning, BaroNoiseDoesNotShortenTheHorizontalDistance) {
+  DeadReckoningConfig dc;
+  dc.dimension = DrDimension::k3D;
+  dc.vertical_source = VerticalSource::kHeight;
+  DeadReckoner dr(dc, {0.0, 0.0, 14.0, {}});
+  testing::GaussianRng rng(21);
+  double baro_m = 0.0;
+  for (int k = 1; k <= 6000; ++k) {
+    DrInput in;
+    in.t_s = k * kDt;
+    in.speed_mps = 14.0;
+    in.yaw_rate_radps = 0.0;
+    if (k % 4 == 0) baro_m = 0.2 * rng();  // a new baro reading every 40 ms, held in between
+    in.height_m = baro_m;
+    dr.step(in);
+  }
+  const double d = 14.0 * 60.0;
+  EXPECT_NEAR(dr.solution().r_n_m.x(), d, 1e-3 * d) << "seed " << rng.seed();
+  EXPECT_LT(std::abs(dr.solution().r_n_m.z()), 1.0) << "seed " << rng.seed();
 }
 
 // Latitude reached by travelling s metres north along a meridian at height h: solves

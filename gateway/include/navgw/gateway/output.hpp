@@ -15,19 +15,11 @@
 #include "navgw/can/codec.hpp"
 #include "navgw/can/e2e.hpp"
 #include "navgw/gateway/config.hpp"
+#include "navgw/gateway/output_quantities.hpp"
 #include "navgw/gateway/socketcan_port.hpp"
 #include "navgw/gateway/solution.hpp"
 
 namespace navgw::gw {
-
-// Counters the diagnostics frame (NAV_DIAGNOSTICS) publishes.
-struct OutputDiagnostics {
-  std::uint64_t rejected_checksum = 0;
-  std::uint64_t rejected_counter = 0;
-  std::uint64_t rejected_length = 0;
-  std::uint64_t rejected_range = 0;
-  std::uint64_t tx_dropped = 0;
-};
 
 struct OutputMessageCount {
   std::string name;

@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "navgw/gateway/solution.hpp"
@@ -75,6 +76,10 @@ struct TruthComparisonReport {
   // Final horizontal error as a percentage of truth_distance_m; NaN if that distance is 0.
   double final_horizontal_percent = 0.0;
 };
+
+// One line for people: "against truth (N solutions): horizontal error rms .. m, max .. m, final .. m =
+// .. % of .. m; vertical rms .. m; heading rms .. deg".
+[[nodiscard]] std::string describe(const TruthComparisonReport& report);
 
 class TruthComparison {
  public:

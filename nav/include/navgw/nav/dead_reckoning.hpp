@@ -17,6 +17,8 @@
 //
 // Frames: vehicle x forward, y right, z down at the reference point (odometry.hpp); local NED position
 // r_n_m from the start point; heading clockwise from north. Deterministic, allocation-free, noexcept.
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 
@@ -39,8 +41,11 @@ enum class HeadingSource : std::uint8_t {
 };
 
 enum class VerticalSource : std::uint8_t {
-  kPitch,   // ds (cos(theta) cos(psi), cos(theta) sin(psi), -sin(theta)), theta the mid-step pitch
-  kHeight,  // dD = -(h - h_prev) from a height source (baro), horizontal part sqrt(ds^2 - dh^2)
+  kPitch,  // ds (cos(theta) cos(psi), cos(theta) sin(psi), -sin(theta)), theta the mid-step pitch
+  // From a height source (baro): the road grade sin(gamma) = dh / ds over the last grade_baseline_m of
+  // travel, then dD = -|ds| sin(gamma), horizontal ds cos(gamma). Differencing step by step would not do:
+  // a barometer's noise (~0.1 m per sample) is as large as a 100 Hz step's 0.1-0.3 m of travel.
+  kHeight,
 };
 
 enum class RateSampling : std::uint8_t {
@@ -56,6 +61,7 @@ struct DeadReckoningConfig {
   Vec3 gyro_bias_radps = Vec3::Zero();  // subtracted from the gyro (its z component from yaw_rate_radps)
   double declination_rad = 0.0;         // added to magnetic headings
   GyroMagHeadingConfig mag_filter;      // kGyroSmoothedMagnetic
+  double grade_baseline_m = 20.0;       // VerticalSource::kHeight: travel over which the grade is measured
   // With an origin: remove the Earth rate and transport rate from the gyro (omega_nb = omega_ib - C_n_b
   // omega_in_n) and the transport rate from the odometry yaw rate. At 45 deg latitude the Earth rate's
   // vertical component is 10.6 deg/h, as large as a consumer gyro's tuned bias.
@@ -86,7 +92,8 @@ enum class DrFlag : std::uint32_t {
   kTimeNotIncreasing = 1U << 0,            // step ignored, state unchanged
   kHeadingInputMissing = 1U << 1,          // the configured heading source gave nothing: heading held
   kVerticalInputMissing = 1U << 2,         // 3-D without pitch / height this step: increment taken level
-  kHeightChangeExceedsDistance = 1U << 3,  // |dh| > |ds|: horizontal increment set to zero
+  kHeightChangeExceedsDistance = 1U << 3,  // |dh| > 0.5 ds over the grade baseline (a height glitch):
+                                           // the previous grade is kept
 };
 constexpr bool has_flag(std::uint32_t flags, DrFlag f) noexcept {
   return (flags & static_cast<std::uint32_t>(f)) != 0U;
@@ -127,7 +134,18 @@ class DeadReckoner {
   double speed_prev_mps_;
   std::optional<double> rate_prev_radps_;
   std::optional<double> pitch_prev_rad_;
-  std::optional<double> height_prev_m_;
+  // VerticalSource::kHeight: (path length |s|, height) samples at least grade_baseline_m / 16 apart, so
+  // that the ring spans twice the baseline; the grade measured over the baseline.
+  struct HeightSample {
+    double path_m = 0.0;
+    double h_m = 0.0;
+  };
+  std::array<HeightSample, 32> heights_{};
+  std::size_t heights_next_ = 0;
+  std::size_t heights_count_ = 0;
+  double path_m_ = 0.0;
+  double sin_grade_ = 0.0;
+  void update_grade(double h_m) noexcept;
   Vec3 v_n_mps_;  // last step's mean velocity (initially from speed and heading), for the transport rate
 };
 

@@ -1,0 +1,37 @@
+// The quantity behind each signal name of the navigation output (dbc/nav_output.dbc, or a user's variant
+// that keeps its signal names): how the output scheduler reads it from a Solution, and how a consumer
+// (SolutionDecoder) writes a decoded value back. One table serves both directions, so the publisher and
+// the consumer cannot disagree on a name, unit or scale. Units are the DBC's: degrees for latitude,
+// longitude and gyro biases, radians for attitude, metres, m/s, m/s², seconds.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+#include "navgw/gateway/solution.hpp"
+
+namespace navgw::gw {
+
+// Counters the diagnostics frame (NAV_DIAGNOSTICS) publishes.
+struct OutputDiagnostics {
+  std::uint64_t rejected_checksum = 0;
+  std::uint64_t rejected_counter = 0;
+  std::uint64_t rejected_length = 0;
+  std::uint64_t rejected_range = 0;
+  std::uint64_t tx_dropped = 0;
+};
+
+struct OutputQuantity {
+  std::string_view name;
+  // The value published in the slot at slot_s (seconds of the sensor time base).
+  double (*get)(const Solution& solution, const OutputDiagnostics& diagnostics, double slot_s);
+  // Stores a decoded value into the solution; nullptr for what a Solution does not hold (the diagnostics
+  // counters, SOLUTION_TIME, which the decoder keeps itself) or what cannot be inverted (VELOCITY_ACCURACY,
+  // a root-sum-square of three sigmas).
+  void (*set)(Solution& solution, double value);
+};
+
+// nullptr for a name navgw does not publish.
+[[nodiscard]] const OutputQuantity* find_output_quantity(std::string_view name) noexcept;
+
+}  // namespace navgw::gw
