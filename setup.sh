@@ -1,7 +1,9 @@
 #!/bin/sh
 # navgw set-up and entry points. Idempotent; run as root or as a user with sudo.
 #
-#   ./setup.sh demo    install dependencies, build, and run the demo on vcan (User-Mode Linux if needed)
+#   ./setup.sh demo    install dependencies, build, and run the demo: a simulated drive played onto vcan0
+#                      (User-Mode Linux if this kernel has no CAN), navgw run navigating from it, its
+#                      frames captured, decoded and compared with the truth; files in build/demo
 #   ./setup.sh test    install dependencies, build with warnings as errors, and run every test: unit tests
 #                      (also under ASan+UBSan with clang), vcan tests in a real kernel, fuzzers for a
 #                      bounded time, and the formatting check
@@ -9,7 +11,7 @@
 #   ./setup.sh build   deps + release build in build/release
 #
 # Environment: NAVGW_JOBS (parallel jobs, default: number of cores), NAVGW_FUZZ_SECONDS (per fuzzer,
-# default 20).
+# default 20), NAVGW_DEMO_SECONDS (length of the demo drive, default 60).
 set -eu
 cd "$(dirname "$0")"
 root=$(pwd)
@@ -118,8 +120,23 @@ case "${1:-}" in
   demo)
     install_deps
     build_release
-    step "demo: navgw on vcan0 (real kernel SocketCAN; User-Mode Linux when this kernel has no CAN)"
-    vcan_tests/vcan_run.sh --timeout 120 -- build/release/gateway/navgw port demo
+    navgw=build/release/gateway/navgw
+    demo=build/demo
+    seconds=${NAVGW_DEMO_SECONDS:-60}
+    rm -rf "$demo"
+    mkdir -p "$demo"
+    step "demo 1/4: simulating a ${seconds} s urban drive (navgw sim: wheels, IMU, baro, magnetometer, gear, steering)"
+    "$navgw" sim urban --duration "$seconds" --out-log "$demo/drive.log" --truth "$demo/truth.csv"
+    step "demo 2/4: live on vcan0 (real kernel SocketCAN; User-Mode Linux when this kernel has no CAN):" \
+      "canplayer plays the drive, navgw run navigates, candump records the bus"
+    vcan_tests/vcan_run.sh --timeout $((seconds + 120)) -- gateway/scripts/vcan_demo.sh "$root/$navgw" "$root/$demo"
+    step "demo 3/4: the last navigation frames on the bus, decoded (navgw dbc decode, dbc/nav_output.dbc)"
+    grep -E ' vcan0 60[0-9A-F]#' "$demo/capture.log" | tail -n 16 |
+      "$navgw" dbc decode dbc/nav_output.dbc - --format text --quiet
+    step "demo 4/4: the captured solution against the truth (navgw log evaluate)"
+    "$navgw" log evaluate "$demo/capture.log" --interface vcan0 --align-to "$demo/drive.log" \
+      --truth "$demo/truth.csv" --out "$demo/evaluation"
+    echo "plots: $demo/evaluation/trajectory.svg (map, solution vs truth), $demo/evaluation/errors.svg"
     ;;
   test) install_deps; run_tests ;;
   *)

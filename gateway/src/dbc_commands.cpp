@@ -94,8 +94,10 @@ void append_seconds(std::string& out, std::int64_t t_ns) {
 }
 
 // A number as a human reads it in a table or message ("0.01", "-67.67", "250").
+// 15 significant digits: a decoded raw * factor + offset such as 29 * 0.0001 reads 0.0029, not the
+// shortest round-trip form 0.0029000000000000002 (JSON keeps that exact form for machines).
 std::string number(double v) {
-  return fmt::format("{}", v);
+  return fmt::format("{:.15g}", v);
 }
 
 }  // namespace

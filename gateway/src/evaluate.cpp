@@ -81,7 +81,7 @@ EvaluateResult evaluate_nav_log(const EvaluateOptions& options) {
     if (rc.input_frames == 0) rc.first_frame_s = t_s;
     rc.last_frame_s = t_s;
     ++rc.input_frames;
-    add(decoder.feed(rec.t_ns, rec.frame));
+    add(decoder.feed(rec.frame));
   }
   add(decoder.finish());
   result.decoder = decoder.counters();

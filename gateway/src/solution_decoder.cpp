@@ -32,7 +32,7 @@ SolutionDecoder::SolutionDecoder(std::shared_ptr<const can::Database> database)
 
 std::optional<Solution> SolutionDecoder::close_epoch() {
   std::optional<Solution> out;
-  if (epoch_start_ns_) {
+  if (epoch_open_) {
     if (epoch_time_s_) {
       state_.t_s = *epoch_time_s_;
       out = state_;
@@ -42,12 +42,12 @@ std::optional<Solution> SolutionDecoder::close_epoch() {
     }
   }
   epoch_time_s_.reset();
-  epoch_start_ns_.reset();
+  epoch_open_ = false;
   epoch_messages_.clear();
   return out;
 }
 
-std::optional<Solution> SolutionDecoder::feed(std::int64_t t_ns, const can::Frame& frame) {
+std::optional<Solution> SolutionDecoder::feed(const can::Frame& frame) {
   ++counters_.frames;
   const can::MessageCodec* mc = codec_.find(frame);
   if (mc == nullptr) {
@@ -60,19 +60,22 @@ std::optional<Solution> SolutionDecoder::feed(std::int64_t t_ns, const can::Fram
     ++counters_.rejected_e2e;
     return std::nullopt;
   }
-  std::optional<Solution> done;
-  if (epoch_start_ns_ && (t_ns - *epoch_start_ns_ > kEpochGapNs || epoch_messages_.contains(index)))
-    done = close_epoch();
-  if (!epoch_start_ns_) epoch_start_ns_ = t_ns;
-  epoch_messages_.insert(index);
-
   const can::DecodeResult r = mc->decode(frame, values_);
   if (r.length == can::LengthCheck::kShort) ++counters_.short_frames;
+  std::optional<double> time_s;
+  if (b.solution_time && values_[*b.solution_time].status == can::SignalStatus::kValid)
+    time_s = values_[*b.solution_time].value;
+
+  std::optional<Solution> done;
+  if (epoch_open_ &&
+      (epoch_messages_.contains(index) || (time_s && epoch_time_s_ && *time_s != *epoch_time_s_)))
+    done = close_epoch();
+  epoch_open_ = true;
+  epoch_messages_.insert(index);
   for (const Binding& bind : b.bindings)
     if (values_[bind.signal].status == can::SignalStatus::kValid)
       bind.set(state_, values_[bind.signal].value);
-  if (b.solution_time && values_[*b.solution_time].status == can::SignalStatus::kValid)
-    epoch_time_s_ = values_[*b.solution_time].value;
+  if (time_s) epoch_time_s_ = time_s;
   ++counters_.used;
   return done;
 }

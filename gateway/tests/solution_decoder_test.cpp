@@ -44,24 +44,17 @@ Solution solution_at(double t_s) {
   return s;
 }
 
-struct Captured {
-  std::int64_t t_ns;
-  can::Frame frame;
-};
-
-std::vector<Captured> publish(double t0_s, double duration_s, bool fd) {
+std::vector<can::Frame> publish(double t0_s, double duration_s, bool fd) {
   OutputConfig oc;
   oc.dbc = kDbc;
   oc.fd_single_frame = fd;
   OutputScheduler scheduler(oc, load_dbc_or_throw(kDbc));
-  std::vector<Captured> out;
+  std::vector<can::Frame> out;
   const auto t0_ns = static_cast<std::int64_t>(std::llround(t0_s * 1e9));
   for (std::int64_t t = t0_ns; t <= t0_ns + static_cast<std::int64_t>(duration_s * 1e9); t += kMs) {
     const double t_s = static_cast<double>(t) * 1e-9;
     scheduler.advance(t, solution_at(t_s), OutputDiagnostics{},
-                      [&](std::int64_t slot_ns, const can::Frame& f) {
-                        out.push_back({slot_ns, f});
-                      });
+                      [&](std::int64_t, const can::Frame& f) { out.push_back(f); });
   }
   return out;
 }
@@ -90,11 +83,11 @@ void expect_matches(const Solution& got, double slot_s, double odometer_period_s
 // GIVEN two seconds of classic output frames (100 Hz position, 10 Hz status), WHEN decoded, THEN there is
 // one solution per 10 ms slot, at its SOLUTION_TIME, equal to the published one within quantization.
 TEST(SolutionDecoder, ClassicFramesDecodeToThePublishedSolutions) {
-  const std::vector<Captured> frames = publish(kT0, 2.0, false);
+  const std::vector<can::Frame> frames = publish(kT0, 2.0, false);
   SolutionDecoder decoder(load_dbc_or_throw(kDbc));
   std::vector<Solution> got;
-  for (const Captured& c : frames)
-    if (auto s = decoder.feed(c.t_ns, c.frame)) got.push_back(*s);
+  for (const can::Frame& c : frames)
+    if (auto s = decoder.feed(c)) got.push_back(*s);
   if (auto s = decoder.finish()) got.push_back(*s);
   ASSERT_GE(got.size(), 195U);
   EXPECT_EQ(decoder.counters().rejected_e2e, 0U);
@@ -106,17 +99,19 @@ TEST(SolutionDecoder, ClassicFramesDecodeToThePublishedSolutions) {
   while (first_status < got.size() && got[first_status].mode != NavMode::kDeadReckoning)
     ++first_status;
   ASSERT_LT(first_status, 11U);
-  for (std::size_t i = first_status; i < got.size(); ++i)
+  // NAV_STATUS precedes NAV_TIME in its slot and so lands in the epoch before: the first full epoch is
+  // the one after.
+  for (std::size_t i = first_status + 1; i < got.size(); ++i)
     expect_matches(got[i], got[i].t_s, 0.1);
 }
 
 // GIVEN the CAN FD single frame, THEN the same.
 TEST(SolutionDecoder, FdSingleFrameDecodesToThePublishedSolutions) {
-  const std::vector<Captured> frames = publish(kT0, 1.0, true);
+  const std::vector<can::Frame> frames = publish(kT0, 1.0, true);
   SolutionDecoder decoder(load_dbc_or_throw(kDbc));
   std::vector<Solution> got;
-  for (const Captured& c : frames)
-    if (auto s = decoder.feed(c.t_ns, c.frame)) got.push_back(*s);
+  for (const can::Frame& c : frames)
+    if (auto s = decoder.feed(c)) got.push_back(*s);
   if (auto s = decoder.finish()) got.push_back(*s);
   ASSERT_GE(got.size(), 95U);
   for (const Solution& s : got)
@@ -125,20 +120,20 @@ TEST(SolutionDecoder, FdSingleFrameDecodesToThePublishedSolutions) {
 
 // GIVEN a frame with a corrupted CRC and a foreign id, THEN they are counted and not used.
 TEST(SolutionDecoder, CorruptedAndForeignFramesAreCountedNotUsed) {
-  std::vector<Captured> frames = publish(kT0, 0.5, false);
+  std::vector<can::Frame> frames = publish(kT0, 0.5, false);
   ASSERT_GT(frames.size(), 20U);
   std::size_t latitude = 0;
-  while (frames[latitude].frame.id != 0x602)
+  while (frames[latitude].id != 0x602)
     ++latitude;
-  frames[latitude].frame.data[1] ^= 0x40U;  // a latitude bit flipped on the bus
+  frames[latitude].data[1] ^= 0x40U;  // a latitude bit flipped on the bus
   SolutionDecoder decoder(load_dbc_or_throw(kDbc));
   can::Frame foreign;
   foreign.id = 0x123;
   foreign.len = 8;
   std::size_t epochs = 0;
-  for (const Captured& c : frames) {
-    if (decoder.feed(c.t_ns, c.frame)) ++epochs;
-    EXPECT_FALSE(decoder.feed(c.t_ns, foreign).has_value());
+  for (const can::Frame& c : frames) {
+    if (decoder.feed(c)) ++epochs;
+    EXPECT_FALSE(decoder.feed(foreign).has_value());
   }
   EXPECT_EQ(decoder.counters().rejected_e2e, 1U);
   EXPECT_EQ(decoder.counters().other_id, frames.size());

@@ -2,12 +2,14 @@
 // same signal names) decoded back into Solutions — what `navgw log evaluate` does with a candump of the
 // bus, and a reference for integrators writing their own receiver.
 //
-// Epochs: the gateway sends every frame of one output slot back to back, so a frame begins a new epoch
-// when it comes more than kEpochGapNs after the first frame of the current one, or when its message was
-// already seen in the current epoch (order-independent, and works on replay logs whose frames of one slot
-// carry one timestamp). The decoded state is sticky: slower messages (NAV_STATUS at 10 Hz, accuracies)
-// keep their last value in the epochs between. An epoch's time is its SOLUTION_TIME (NAV_TIME or
-// NAV_SOLUTION_FD); an epoch without one is not emitted and is counted.
+// Epochs: the gateway sends each output message once per slot, so a frame begins a new epoch when its
+// message was already seen in the current epoch, or when it carries a SOLUTION_TIME other than the
+// epoch's. Frame timestamps are not used: live, the frames of one slot may be spread over milliseconds,
+// and after a stall several slots go out in one burst. The decoded state is sticky: slower messages
+// (NAV_STATUS at 10 Hz, accuracies) keep their last value in the epochs between; a slow message sent
+// before NAV_TIME in its slot (NAV_STATUS, id 0x600) is applied to the epoch before, one output period
+// early. An epoch's time is its SOLUTION_TIME (NAV_TIME or NAV_SOLUTION_FD); an epoch without one is not
+// emitted and is counted.
 // Frames with a bad CRC or alive counter are counted and not used.
 #pragma once
 
@@ -36,14 +38,11 @@ struct SolutionDecoderCounters {
 
 class SolutionDecoder {
  public:
-  static constexpr std::int64_t kEpochGapNs = 1'000'000;
-
   // Throws std::invalid_argument naming the message when the DBC's E2E description cannot be checked.
   explicit SolutionDecoder(std::shared_ptr<const can::Database> database);
 
-  // Feeds one frame captured at t_ns. Returns the previous epoch's solution when this frame begins a new
-  // epoch.
-  std::optional<Solution> feed(std::int64_t t_ns, const can::Frame& frame);
+  // Feeds one frame. Returns the previous epoch's solution when this frame begins a new epoch.
+  std::optional<Solution> feed(const can::Frame& frame);
   // The last epoch's solution, once the input has ended.
   std::optional<Solution> finish();
 
@@ -67,7 +66,7 @@ class SolutionDecoder {
   std::vector<can::SignalValue> values_;
   Solution state_;
   std::optional<double> epoch_time_s_;
-  std::optional<std::int64_t> epoch_start_ns_;
+  bool epoch_open_ = false;
   std::set<std::size_t> epoch_messages_;
   SolutionDecoderCounters counters_;
 };
