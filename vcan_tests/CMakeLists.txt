@@ -3,8 +3,14 @@
 # guest otherwise; ctest lists every case with the label "vcan".
 set(NAVGW_VCAN_RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/vcan_run.sh)
 
+# SERIAL: the cases run alone (RUN_SERIAL), for tests that play traffic in real time and would measure the
+# machine's load instead of the gateway if other tests competed for the two cores.
 function(navgw_add_vcan_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS" ${ARGN})
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main navgw::warnings)
   target_compile_definitions(${name} PRIVATE NAVGW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -13,10 +19,13 @@ function(navgw_add_vcan_test name)
   gtest_discover_tests(${name}
     DISCOVERY_MODE PRE_TEST
     WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
-    PROPERTIES LABELS vcan TIMEOUT 150)
+    PROPERTIES LABELS vcan TIMEOUT 150 RUN_SERIAL ${serial})
 endfunction()
 
 navgw_add_vcan_test(vcan_port_tests SOURCES port_vcan_test.cpp LIBS navgw::gateway)
+navgw_add_vcan_test(vcan_gateway_tests SERIAL SOURCES gateway_vcan_test.cpp LIBS navgw::gateway)
+target_compile_definitions(vcan_gateway_tests PRIVATE NAVGW_BINARY="$<TARGET_FILE:navgw>")
+add_dependencies(vcan_gateway_tests navgw)
 
 # The runner itself: a missing kernel is a failure with a clear message, and the guest's exit status comes back.
 add_test(NAME vcan.runner_fails_without_kernel

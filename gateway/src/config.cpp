@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -274,6 +275,14 @@ void read_buses(Table& top, Config& c) {
                                                 {"xor", "xor"},
                                                 {"toyota", "toyota"}});
     b.j1939 = t.opt_choice<std::string>("j1939", "auto", {{"auto", "auto"}, {"all", "all"}, {"off", "off"}});
+    if (t.has("receive_buffer_bytes")) {
+      const double bytes = t.req_positive("receive_buffer_bytes");
+      if (bytes != std::floor(bytes) || bytes > std::numeric_limits<int>::max())
+        t.fail(t.require("receive_buffer_bytes"), "receive_buffer_bytes",
+               fmt::format("expected a whole number of bytes up to {}, found {}",
+                           std::numeric_limits<int>::max(), bytes));
+      b.receive_buffer_bytes = static_cast<int>(bytes);
+    }
     t.finish();
     c.buses.push_back(std::move(b));
   }

@@ -29,18 +29,20 @@ std::int64_t realtime_ns() {
 
 std::string counters_line(const Pipeline& p, const std::vector<std::unique_ptr<SocketCanPort>>& ports) {
   const PipelineCounters& c = p.counters();
-  std::uint64_t drops = 0, tx_dropped = 0;
+  std::uint64_t drops = 0, tx_sent = 0, tx_dropped = 0, tx_failed = 0;
   for (const auto& port : ports) {
     drops += port->counters().rx_kernel_drops;
+    tx_sent += port->counters().tx_frames;
     tx_dropped += port->counters().tx_dropped;
+    tx_failed += port->counters().tx_errors;
   }
+  // tx: frames the kernel accepted, frames given up on a full queue, frames it refused (e.g. link down).
   return fmt::format(
       "rx {} frames ({} used, {} unknown id, {} unmapped); rejected: {} checksum, {} counter, {} length, {} "
-      "range, "
-      "{} invalid; {} timeouts; tx {} frames, {} dropped; kernel rx drops {}; mode {}",
+      "range, {} invalid; {} timeouts; tx {} sent, {} dropped, {} failed; kernel rx drops {}; mode {}",
       c.frames, c.accepted, c.unknown_id, c.unmapped, c.rejected_checksum, c.rejected_counter,
-      c.rejected_length, c.rejected_range, c.rejected_invalid, c.timeouts, p.output_counters().frames,
-      tx_dropped, drops, static_cast<int>(p.solution().mode));
+      c.rejected_length, c.rejected_range, c.rejected_invalid, c.timeouts, tx_sent, tx_dropped, tx_failed,
+      drops, static_cast<int>(p.solution().mode));
 }
 
 }  // namespace
@@ -58,6 +60,7 @@ int run_daemon(Config config, const RunOptions& options) {
     o.interface = pipeline.bus(b).interface;
     o.filters = pipeline.receive_filters(b);
     o.fd_frames = pipeline.bus(b).fd;
+    o.receive_buffer_bytes = pipeline.bus(b).receive_buffer_bytes;
     ports.push_back(std::make_unique<SocketCanPort>(io, o));
   }
   SocketCanPort& out_port = *ports[pipeline.output_bus()];

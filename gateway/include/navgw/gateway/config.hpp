@@ -38,6 +38,9 @@ struct BusConfig {
   bool fd = false;
   std::string e2e_fallback = "none";  // checksum algorithm for messages without NavgwE2EChecksum
   std::string j1939 = "auto";         // auto | all | off
+  // SO_RCVBUF of the live socket, bytes; 0 keeps the kernel default (net.core.rmem_default, ~200 KB, about
+  // 250 frames). The kernel caps it at net.core.rmem_max.
+  int receive_buffer_bytes = 0;
 };
 
 enum class WheelInput : std::uint8_t { kSpeed, kTicks };

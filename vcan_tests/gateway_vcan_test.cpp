@@ -1,0 +1,624 @@
+// The gateway end to end against the real kernel: a simulated drive is played onto vcan0 by canplayer in
+// real time, `navgw run` navigates from it and sends its frames on the same bus, candump records the bus.
+// The capture is then checked against `navgw replay` of the same log (run in-process here) and against
+// what was injected: sensor dropout, corrupted and short frames, the interface going down, a flood of
+// foreign ids, a malformed configuration.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "navgw/can/candump.hpp"
+#include "navgw/can/codec.hpp"
+#include "navgw/can/e2e.hpp"
+#include "navgw/can/e2e_dbc.hpp"
+#include "navgw/gateway/config.hpp"
+#include "navgw/gateway/dbc_commands.hpp"
+#include "navgw/gateway/replay.hpp"
+#include "navgw/gateway/solution_decoder.hpp"
+#include "navgw/gateway/trajectory_io.hpp"
+#include "navgw/nav/earth.hpp"
+#include "vcan_support.hpp"
+
+namespace navgw::vcan {
+namespace {
+
+const std::string kSource = NAVGW_SOURCE_DIR;
+const std::string kNavgw = NAVGW_BINARY;
+const std::string kConfig = kSource + "/gateway/config/vehicle_sensors.toml";
+const std::string kOutputDbc = kSource + "/dbc/nav_output.dbc";
+const std::string kSensorDbc = kSource + "/dbc/vehicle_sensors.dbc";
+constexpr std::uint32_t kWheelSpeeds = 0xB0;
+constexpr std::uint32_t kImuRates = 0x170;
+constexpr std::uint32_t kImuAccel = 0x171;
+constexpr std::uint32_t kNavStatus = 0x600;
+constexpr std::uint32_t kNavTime = 0x601;
+constexpr std::uint32_t kNavDiagnostics = 0x60F;
+
+// Where the example configuration starts (Munich, facing east): 3 s parked, then 60 m, a left turn,
+// 40 m, a stop. About 17 s of drive.
+constexpr const char* kScenario = R"(name = "vcan test drive"
+[start]
+lat_deg = 48.137154
+lon_deg = 11.576124
+h_m = 567.0
+heading_deg = 90.0
+[[segment]]
+type = "stop"
+duration_s = 3
+park = true
+[[segment]]
+type = "speed"
+speed_kmh = 40
+accel_mps2 = 2.0
+[[segment]]
+type = "straight"
+distance_m = 60
+[[segment]]
+type = "turn"
+direction = "left"
+radius_m = 20
+angle_deg = 90
+[[segment]]
+type = "straight"
+distance_m = 40
+[[segment]]
+type = "speed"
+speed_kmh = 0
+accel_mps2 = 2.5
+[[segment]]
+type = "stop"
+duration_s = 1
+)";
+
+bool is_output(std::uint32_t id) {
+  return id >= 0x600 && id <= 0x610;
+}
+
+struct Record {
+  std::int64_t t_ns = 0;
+  std::string iface;
+  can::Frame frame;
+};
+
+std::vector<Record> read_log(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in) << path;
+  can::CandumpReader reader(in);
+  std::vector<Record> out;
+  can::CandumpRecord r;
+  for (can::ReadResult res; (res = reader.next(r)) != can::ReadResult::kEnd;) {
+    EXPECT_EQ(res, can::ReadResult::kRecord) << path << ":" << reader.last_error().line;
+    if (res == can::ReadResult::kRecord) out.push_back({r.t_ns, std::string(r.iface), r.frame});
+  }
+  return out;
+}
+
+void write_log(const std::string& path, const std::vector<Record>& records) {
+  std::ofstream out(path);
+  can::CandumpWriter writer(out);
+  for (const Record& r : records) {
+    can::CandumpRecord c;
+    c.t_ns = r.t_ns;
+    c.time = can::CandumpTime::kSeconds;
+    c.iface = r.iface;
+    c.frame = r.frame;
+    writer.write(c);
+  }
+  ASSERT_TRUE(out);
+}
+
+double seconds(std::int64_t ns) {
+  return static_cast<double>(ns) * 1e-9;
+}
+
+// The scenario simulated into scratch files: the log and the truth.
+struct Drive {
+  std::string log;
+  std::string truth;
+  std::vector<Record> records;
+  double duration_s = 0.0;
+};
+
+Drive simulate() {
+  Drive d;
+  const std::string scenario = scratch("scenario.toml");
+  std::ofstream(scenario) << kScenario;
+  d.log = scratch("drive.log");
+  d.truth = scratch("truth.csv");
+  EXPECT_EQ(sh("'" + kNavgw + "' sim --scenario '" + scenario + "' --dbc '" + kSensorDbc + "' --out-log '" +
+               d.log + "' --truth '" + d.truth + "' 2>" + scratch("sim.err")),
+            0)
+      << read_file(scratch("sim.err"));
+  d.records = read_log(d.log);
+  EXPECT_GT(d.records.size(), 1000U);
+  if (!d.records.empty()) d.duration_s = seconds(d.records.back().t_ns - d.records.front().t_ns);
+  return d;
+}
+
+// navgw's last counters line ("rx N frames (...); rejected: ...; kernel rx drops N; mode M"): the totals.
+std::string last_counters_line(const std::string& log) {
+  const std::size_t at = log.rfind("] rx ");
+  if (at == std::string::npos) return "";
+  return log.substr(at, log.find('\n', at) - at);
+}
+
+struct LiveRun {
+  int status = -1;
+  std::vector<Record> capture;
+  std::string run_log;
+};
+
+// Plays `log` onto vcan0 (or onto vcan1 routed to vcan0 by the kernel's CAN gateway, so that vcan0 can go
+// down without stopping the player) while navgw runs on vcan0 for the drive's length plus 3 s and candump
+// records vcan0. `during` is a shell command run alongside the player.
+LiveRun run_live(const std::string& log, double duration_s, const std::string& during = "",
+                 bool through_cangw = false) {
+  LiveRun r;
+  const std::string capture = scratch("capture.log");
+  r.run_log = scratch("navgw.log");
+  const auto run_s = static_cast<int>(std::ceil(duration_s)) + 3;
+  std::string script = "set -u\n";
+  // Room for a capture of several seconds should the guest stall (candump -r is capped by rmem_max).
+  script += "sysctl -q -w net.core.rmem_max=8388608 2>/dev/null\n";
+  if (through_cangw) script += "cangw -A -s vcan1 -d vcan0 -e || exit 90\n";
+  // -D: keep going while vcan0 is down; -d: report frames the capture itself lost (as DROPCOUNT lines).
+  script += "candump -L -D -d -r 8388608 vcan0 > '" + capture + "' & dump=$!\n";
+  script += "'" + kNavgw + "' run --config '" + kConfig + "' --duration " + std::to_string(run_s) + " > '" +
+            r.run_log + "' 2>&1 & gateway=$!\n";
+  script += "sleep 1\n";
+  if (!during.empty()) script += "( " + during + " ) &\n";
+  script += "canplayer -I '" + log + "' " + (through_cangw ? "vcan1" : "vcan0") + "=can0 || exit 91\n";
+  // candump may lag behind a loaded guest: stop it once the capture has stopped growing.
+  script += "wait $gateway; rc=$?\n";
+  script += "size=-1; for i in $(seq 50); do s=$(wc -c < '" + capture +
+            "'); [ \"$s\" = \"$size\" ] && break; size=$s; sleep 0.2; done\n";
+  script += "kill $dump\nwait $dump\nexit $rc\n";
+  const std::string file = scratch("live.sh");
+  std::ofstream(file) << script;
+  r.status = sh("sh '" + file + "'");
+  EXPECT_EQ(read_file(capture).find("DROPCOUNT"), std::string::npos)
+      << "candump lost frames: the machine was too loaded to capture the bus";
+  EXPECT_NE(last_counters_line(read_file(r.run_log)).find("kernel rx drops 0;"), std::string::npos)
+      << "navgw's socket lost frames:\n"
+      << read_file(r.run_log);
+  r.capture = read_log(capture);
+  // Everything navgw sent is in the capture (the tx total of its last counters line).
+  const std::string totals = last_counters_line(read_file(r.run_log));
+  const std::size_t tx = totals.find("tx ");
+  EXPECT_NE(tx, std::string::npos) << totals;
+  if (tx != std::string::npos) {
+    const auto sent = std::stoull(totals.substr(tx + 3));  // "tx N sent"
+    const auto captured = static_cast<std::size_t>(std::count_if(
+        r.capture.begin(), r.capture.end(), [](const Record& x) { return is_output(x.frame.id); }));
+    EXPECT_EQ(captured, sent) << "navgw's frames missing from the capture";
+  }
+  return r;
+}
+
+// Capture time minus log time of the drive's first frame, found in the capture by id and payload.
+std::optional<std::int64_t> offset_ns(const Drive& drive, const std::vector<Record>& capture) {
+  const can::Frame& first = drive.records.front().frame;
+  for (const Record& c : capture) {
+    if (c.frame.id == first.id && c.frame.len == first.len &&
+        std::equal(first.data.begin(), first.data.begin() + first.len, c.frame.data.begin()))
+      return c.t_ns - drive.records.front().t_ns;
+  }
+  return std::nullopt;
+}
+
+// The largest |capture time - offset - log time| over the played frames, matched in order (the kernel
+// keeps their order): how far the player's timing strayed.
+double playback_jitter_s(const std::vector<Record>& played, const std::vector<Record>& capture,
+                         std::int64_t offset) {
+  std::size_t k = 0;
+  double jitter = 0.0;
+  for (const Record& c : capture) {
+    if (is_output(c.frame.id) || k >= played.size()) continue;
+    EXPECT_EQ(c.frame.id, played[k].frame.id) << "played frame " << k;
+    jitter = std::max(jitter, std::abs(seconds(c.t_ns - offset - played[k].t_ns)));
+    ++k;
+  }
+  EXPECT_EQ(k, played.size()) << "played frames missing from the capture";
+  return jitter;
+}
+
+std::vector<gw::Solution> decode_solutions(const std::vector<Record>& records, double minus_s = 0.0) {
+  gw::SolutionDecoder decoder(gw::load_dbc_or_throw(kOutputDbc));
+  std::vector<gw::Solution> out;
+  const auto add = [&](std::optional<gw::Solution> s) {
+    if (!s) return;
+    s->t_s -= minus_s;
+    out.push_back(*s);
+  };
+  for (const Record& r : records)
+    if (is_output(r.frame.id)) add(decoder.feed(r.frame));
+  add(decoder.finish());
+  EXPECT_EQ(decoder.counters().rejected_e2e, 0U);
+  return out;
+}
+
+std::vector<Record> replay(const std::string& log) {
+  gw::Config config = gw::load_config(kConfig);
+  gw::ReplayOptions o;
+  o.log = log;
+  o.out_dir = scratch("replay");
+  const gw::ReplayResult r = gw::run_replay(config, o);
+  EXPECT_GT(r.output_frames, 0U);
+  return read_log(o.out_dir.string() + "/nav.log");
+}
+
+// The output frames grouped into slots: NAV_STATUS (when due) and NAV_TIME open a slot.
+struct Slot {
+  std::int64_t time_ms = -1;  // SOLUTION_TIME
+  std::vector<std::uint32_t> ids;
+};
+
+std::vector<Slot> slots(const std::vector<Record>& records) {
+  const can::Codec codec(gw::load_dbc_or_throw(kOutputDbc));
+  std::vector<can::SignalValue> values(codec.max_signal_count());
+  std::vector<Slot> out;
+  for (const Record& r : records) {
+    const std::uint32_t id = r.frame.id;
+    if (!is_output(id)) continue;
+    const bool opens = id == kNavStatus ||
+                       (id == kNavTime &&
+                        !(out.size() > 0 && out.back().ids.size() == 1 && out.back().ids[0] == kNavStatus));
+    if (opens || out.empty()) out.emplace_back();
+    out.back().ids.push_back(id);
+    if (id == kNavTime) {
+      const can::DecodedFrame d = codec.decode(r.frame, values);
+      EXPECT_NE(d.message, nullptr);
+      out.back().time_ms = std::llround(values[2].value * 1000.0);  // CRC, ALIVE, SOLUTION_TIME
+    }
+  }
+  return out;
+}
+
+// Solution `s` against the replay's solutions interpolated to its time: horizontal metres and heading
+// radians; nullopt outside the replay's span or without positions.
+struct Difference {
+  double horizontal_m = 0.0;
+  double heading_rad = 0.0;
+};
+std::optional<Difference> against(const gw::Solution& s, const std::vector<gw::Solution>& replay) {
+  if (!gw::has_position(s)) return std::nullopt;
+  const auto it = std::lower_bound(replay.begin(), replay.end(), s.t_s,
+                                   [](const gw::Solution& a, double t) { return a.t_s < t; });
+  if (it == replay.begin() || it == replay.end()) return std::nullopt;
+  const gw::Solution& a = *(it - 1);
+  const gw::Solution& b = *it;
+  if (!gw::has_position(a) || !gw::has_position(b)) return std::nullopt;
+  const double w = (s.t_s - a.t_s) / (b.t_s - a.t_s);
+  const double lat = a.lat_rad + w * (b.lat_rad - a.lat_rad);
+  const double lon = a.lon_rad + w * (b.lon_rad - a.lon_rad);
+  const nav::RadiiOfCurvature radii = nav::radii_of_curvature(lat);
+  const double dn = (s.lat_rad - lat) * (radii.R_N_m + s.h_m);
+  const double de = (s.lon_rad - lon) * (radii.R_E_m + s.h_m) * std::cos(lat);
+  const double dpsi_ab = std::remainder(b.heading_rad - a.heading_rad, 2.0 * std::numbers::pi);
+  const double psi = a.heading_rad + w * dpsi_ab;
+  return Difference{std::hypot(dn, de),
+                    std::abs(std::remainder(s.heading_rad - psi, 2.0 * std::numbers::pi))};
+}
+
+// Total variation and maximum of |speed| and |yaw rate| along the truth.
+struct Motion {
+  double speed_variation_mps = 0.0, max_speed_mps = 0.0;
+  double rate_variation_radps = 0.0, max_rate_radps = 0.0;
+};
+Motion motion_of(const std::string& truth_csv) {
+  const gw::TrajectoryLoad t = gw::load_trajectory_csv(truth_csv);
+  EXPECT_TRUE(t.ok());
+  Motion m;
+  double last_speed = 0.0, last_rate = 0.0;
+  for (std::size_t i = 1; i < t.points.size(); ++i) {
+    const gw::TrajectoryPoint& p = t.points[i];
+    const double speed = std::hypot(p.vn_mps, p.ve_mps);
+    const double rate = std::remainder(p.yaw_rad - t.points[i - 1].yaw_rad, 2.0 * std::numbers::pi) /
+                        (p.t_s - t.points[i - 1].t_s);
+    if (i > 1) {
+      m.speed_variation_mps += std::abs(speed - last_speed);
+      m.rate_variation_radps += std::abs(rate - last_rate);
+    }
+    m.max_speed_mps = std::max(m.max_speed_mps, speed);
+    m.max_rate_radps = std::max(m.max_rate_radps, std::abs(rate));
+    last_speed = speed;
+    last_rate = rate;
+  }
+  return m;
+}
+
+// The last value of a NAV_DIAGNOSTICS signal in the capture.
+double last_diagnostic(const std::vector<Record>& capture, const std::string& signal) {
+  const can::Codec codec(gw::load_dbc_or_throw(kOutputDbc));
+  const can::MessageCodec* mc = codec.find("NAV_DIAGNOSTICS");
+  EXPECT_NE(mc, nullptr);
+  std::size_t index = 0;
+  while (index < mc->message().signals().size() && mc->message().signals()[index].name != signal)
+    ++index;
+  EXPECT_LT(index, mc->message().signals().size()) << signal;
+  std::vector<can::SignalValue> values(mc->signal_count());
+  double value = -1.0;
+  for (const Record& r : capture) {
+    if (r.frame.id != kNavDiagnostics) continue;
+    mc->decode(r.frame, values);
+    value = values[index].value;
+  }
+  return value;
+}
+
+// GIVEN a simulated drive played onto vcan0 in real time, WHEN navgw runs on vcan0, THEN its frames agree
+// with `navgw replay` of the same log: the same ids in the same order in every slot, and positions and
+// headings within what the playback jitter J explains. Tolerance derivation: the dead reckoner integrates
+// v dt between frame timestamps; moving every timestamp by at most J changes the integral by at most
+// J (TV(v) + v_max) (summation by parts; TV the total variation of the speed), and the heading by
+// J (TV(omega) + omega_max); plus one 10 ms output slot of motion for the different slot phases
+// (live slots lie on the kernel clock's 10 ms grid, replay slots on the log's), plus the 1e-7 deg
+// (1.1 cm) and 1e-4 rad quantization of the output frames.
+TEST(GatewayVcan, LiveOutputAgreesWithReplayOfTheSameLog) {
+  const Drive drive = simulate();
+  const LiveRun live = run_live(drive.log, drive.duration_s);
+  ASSERT_EQ(live.status, 0) << read_file(live.run_log);
+  const std::optional<std::int64_t> offset = offset_ns(drive, live.capture);
+  ASSERT_TRUE(offset.has_value()) << "the played log's first frame is not in the capture";
+  const double jitter_s = playback_jitter_s(drive.records, live.capture, *offset);
+  const std::vector<Record> replayed = replay(drive.log);
+
+  // Ids and frame order: every live slot has the id sequence of the replay slot of the same phase in the
+  // second (which messages are due depends only on SOLUTION_TIME modulo their periods).
+  std::map<std::int64_t, std::vector<std::uint32_t>> by_phase;
+  for (const Slot& s : slots(replayed))
+    if (s.time_ms >= 0) by_phase.emplace(s.time_ms % 1000, s.ids);
+  ASSERT_EQ(by_phase.size(), 100U);
+  // When the guest stalls, the scheduler sends only the latest slot of each message on catching up
+  // (OutputScheduler): slots right after such a gap are not compared, and must stay rare.
+  const std::vector<Slot> live_slots = slots(live.capture);
+  std::size_t compared_slots = 0, catch_up = 0;
+  for (std::size_t i = 2; i + 1 < live_slots.size(); ++i) {  // the first and last may be cut
+    const Slot& s = live_slots[i];
+    const Slot& before = live_slots[i - 1];
+    if (s.time_ms < 0 || before.time_ms < 0 || s.time_ms - before.time_ms != 10) {
+      ++catch_up;
+      continue;
+    }
+    ASSERT_EQ(s.time_ms % 10, 0) << "slots lie on the 10 ms grid";
+    EXPECT_EQ(s.ids, by_phase.at(s.time_ms % 1000)) << "slot at " << s.time_ms << " ms";
+    ++compared_slots;
+  }
+  std::printf("%zu slots compared, %zu after a stall\n", compared_slots, catch_up);
+  EXPECT_GT(compared_slots, static_cast<std::size_t>(90.0 * drive.duration_s));
+  EXPECT_LT(catch_up, compared_slots / 20);
+
+  // Values.
+  const Motion m = motion_of(drive.truth);
+  const double slot_s = 0.010;
+  const double position_tolerance_m =
+      jitter_s * (m.speed_variation_mps + m.max_speed_mps) + slot_s * m.max_speed_mps + 0.05;
+  const double heading_tolerance_rad =
+      jitter_s * (m.rate_variation_radps + m.max_rate_radps) + slot_s * m.max_rate_radps + 2e-4;
+  const std::vector<gw::Solution> ref = decode_solutions(replayed);
+  const std::vector<gw::Solution> got = decode_solutions(live.capture, seconds(*offset));
+  double worst_m = 0.0, worst_rad = 0.0;
+  std::size_t compared = 0;
+  for (const gw::Solution& s : got) {
+    const std::optional<Difference> d = against(s, ref);
+    if (!d) continue;
+    worst_m = std::max(worst_m, d->horizontal_m);
+    worst_rad = std::max(worst_rad, d->heading_rad);
+    ++compared;
+  }
+  std::printf(
+      "playback jitter %.2f ms; live vs replay: %zu solutions, worst %.3f m (tolerance %.3f m), "
+      "%.5f rad (tolerance %.5f rad)\n",
+      jitter_s * 1e3, compared, worst_m, position_tolerance_m, worst_rad, heading_tolerance_rad);
+  EXPECT_GT(compared, static_cast<std::size_t>(80.0 * drive.duration_s));
+  EXPECT_LE(worst_m, position_tolerance_m);
+  EXPECT_LE(worst_rad, heading_tolerance_rad);
+}
+
+// GIVEN the wheel speeds stop 8 s into the drive, THEN NAV_STATUS reports WHEELS_TIMEOUT and the invalid
+// mode within two wheel cycles (2 x 20 ms) plus one status period (100 ms) plus the playback jitter.
+TEST(GatewayVcan, WheelDropoutShowsInTheStatusFrame) {
+  const Drive drive = simulate();
+  std::vector<Record> cut;
+  const std::int64_t stop_ns = drive.records.front().t_ns + 8'000'000'000;
+  for (const Record& r : drive.records)
+    if (r.frame.id != kWheelSpeeds || r.t_ns < stop_ns) cut.push_back(r);
+  const std::string log = scratch("dropout.log");
+  write_log(log, cut);
+  const LiveRun live = run_live(log, drive.duration_s);
+  ASSERT_EQ(live.status, 0) << read_file(live.run_log);
+  const std::optional<std::int64_t> offset = offset_ns(drive, live.capture);
+  ASSERT_TRUE(offset.has_value());
+  const double jitter_s = playback_jitter_s(cut, live.capture, *offset);
+
+  std::int64_t last_wheels_ns = 0;
+  for (const Record& r : live.capture)
+    if (r.frame.id == kWheelSpeeds) last_wheels_ns = r.t_ns;
+  const can::Codec codec(gw::load_dbc_or_throw(kOutputDbc));
+  const can::MessageCodec* status = codec.find("NAV_STATUS");
+  ASSERT_NE(status, nullptr);
+  std::vector<can::SignalValue> v(status->signal_count());
+  const auto signal = [&](const char* name) {
+    for (std::size_t i = 0; i < status->message().signals().size(); ++i)
+      if (status->message().signals()[i].name == name) return v[i].value;
+    ADD_FAILURE() << name;
+    return -1.0;
+  };
+  std::optional<std::int64_t> flagged_ns;
+  bool flagged_before = false;
+  for (const Record& r : live.capture) {
+    if (r.frame.id != kNavStatus) continue;
+    status->decode(r.frame, v);
+    const bool timeout = signal("WHEELS_TIMEOUT") == 1.0;
+    if (r.t_ns < last_wheels_ns && timeout && r.t_ns > stop_ns + *offset - 5'000'000'000)
+      flagged_before = true;  // while the wheels were still coming, in the drive
+    if (r.t_ns > last_wheels_ns && timeout && !flagged_ns) {
+      flagged_ns = r.t_ns;
+      EXPECT_EQ(signal("NAV_MODE"), 4.0) << "invalid without wheels";
+    }
+  }
+  ASSERT_TRUE(flagged_ns.has_value()) << "WHEELS_TIMEOUT never set";
+  const double delay_s = seconds(*flagged_ns - last_wheels_ns);
+  std::printf("wheel timeout flagged %.1f ms after the last wheel frame (jitter %.2f ms)\n", delay_s * 1e3,
+              jitter_s * 1e3);
+  EXPECT_LE(delay_s, 2 * 0.020 + 0.100 + jitter_s + 0.010);
+  EXPECT_FALSE(flagged_before) << "a wheel timeout while the wheel frames were still arriving";
+}
+
+// GIVEN frames with a corrupted CRC, repeated frames (same alive counter) and short frames (4 of 8 bytes,
+// with a CRC valid over what was sent), THEN each is rejected and counted by reason in NAV_DIAGNOSTICS. A
+// bad CRC leaves the counter reference where it was, so the next good frame of that message counts as a
+// counter jump too (max_counter_step 1).
+TEST(GatewayVcan, CorruptedRepeatedAndShortFramesAreRejectedAndCounted) {
+  const Drive drive = simulate();
+  const can::Codec sensors(gw::load_dbc_or_throw(kSensorDbc));
+  const can::MessageCodec* wheels = sensors.find(kWheelSpeeds, false);
+  ASSERT_NE(wheels, nullptr);
+  const can::E2eFromDbc wheel_e2e = can::e2e_profile_from_dbc(wheels->message());
+  ASSERT_TRUE(wheel_e2e.profile.has_value());
+  const can::E2eCodec wheel_codec(*wheel_e2e.profile);
+  std::vector<Record> played;
+  std::size_t rates = 0, accels = 0, wheel_frames = 0;
+  std::uint64_t bad_crc = 0, repeated = 0, short_frames = 0;
+  for (const Record& r : drive.records) {
+    Record x = r;
+    if (r.frame.id == kImuRates && ++rates % 50 == 0) {
+      x.frame.data[0] ^= 0x5AU;
+      ++bad_crc;
+    }
+    played.push_back(x);
+    if (r.frame.id == kImuAccel && ++accels % 70 == 0) {
+      Record again = r;
+      again.t_ns += 1'000'000;
+      played.push_back(again);
+      ++repeated;
+    }
+    if (r.frame.id == kWheelSpeeds && ++wheel_frames % 40 == 0) {
+      played.back().frame.len = 4;
+      wheel_codec.set_checksum(played.back().frame);
+      ++short_frames;
+    }
+  }
+  std::stable_sort(played.begin(), played.end(),
+                   [](const Record& a, const Record& b) { return a.t_ns < b.t_ns; });
+  const std::string log = scratch("corrupted.log");
+  write_log(log, played);
+  const LiveRun live = run_live(log, drive.duration_s);
+  ASSERT_EQ(live.status, 0) << read_file(live.run_log);
+  EXPECT_EQ(last_diagnostic(live.capture, "REJECTED_CHECKSUM"), static_cast<double>(bad_crc));
+  EXPECT_EQ(last_diagnostic(live.capture, "REJECTED_COUNTER"), static_cast<double>(bad_crc + repeated));
+  EXPECT_EQ(last_diagnostic(live.capture, "REJECTED_LENGTH"), static_cast<double>(short_frames));
+  EXPECT_GT(bad_crc, 10U);
+  EXPECT_GT(repeated, 10U);
+  EXPECT_GT(short_frames, 10U);
+  // The log line says the same.
+  const std::string line = "rejected: " + std::to_string(bad_crc) + " checksum, " +
+                           std::to_string(bad_crc + repeated) + " counter, " + std::to_string(short_frames) +
+                           " length";
+  EXPECT_NE(last_counters_line(read_file(live.run_log)).find(line), std::string::npos)
+      << line << "\n"
+      << read_file(live.run_log);
+}
+
+// GIVEN vcan0 goes down for a second in the middle of the drive (the player sends on vcan1, routed to
+// vcan0 by the kernel's CAN gateway, and so keeps going), THEN navgw keeps running, reports the link, and
+// its output resumes after the link is back.
+TEST(GatewayVcan, InterfaceDownAndUpRecoversAndResumes) {
+  const Drive drive = simulate();
+  const LiveRun live = run_live(drive.log, drive.duration_s,
+                                "sleep 6; ip link set vcan0 down; sleep 1; ip link set vcan0 up", true);
+  ASSERT_EQ(live.status, 0) << read_file(live.run_log);
+  const std::string log = read_file(live.run_log);
+  EXPECT_NE(log.find("down"), std::string::npos) << log;
+  // The capture has a gap (candump sees nothing while the link is down); output frames follow it.
+  std::int64_t gap_end_ns = 0;
+  for (std::size_t i = 1; i < live.capture.size(); ++i)
+    if (live.capture[i].t_ns - live.capture[i - 1].t_ns > 500'000'000) gap_end_ns = live.capture[i].t_ns;
+  ASSERT_GT(gap_end_ns, 0) << "no gap in the capture: the link never went down";
+  std::size_t outputs_after = 0, inputs_after = 0;
+  for (const Record& r : live.capture) {
+    if (r.t_ns < gap_end_ns) continue;
+    ++(is_output(r.frame.id) ? outputs_after : inputs_after);
+  }
+  EXPECT_GT(inputs_after, 1000U);
+  // 100 Hz navigation for the rest of the drive (at least 5 s of it): 8+ frames per 10 ms slot.
+  EXPECT_GT(outputs_after, 5U * 100U * 8U);
+  const std::vector<gw::Solution> after = decode_solutions(
+      std::vector<Record>(std::find_if(live.capture.begin(), live.capture.end(),
+                                       [&](const Record& r) { return r.t_ns >= gap_end_ns; }),
+                          live.capture.end()));
+  ASSERT_FALSE(after.empty());
+  EXPECT_TRUE(
+      std::any_of(after.begin(), after.end(), [](const gw::Solution& s) { return gw::has_position(s); }));
+}
+
+// GIVEN a flood of ids navgw does not map (cangen, as fast as the bus takes them) during the drive, THEN
+// the kernel filters keep them from navgw (no unknown ids counted, no kernel drops) and its output agrees
+// with the replay as without the flood.
+TEST(GatewayVcan, AFloodOfForeignIdsChangesNothing) {
+  const Drive drive = simulate();
+  const LiveRun live =
+      run_live(drive.log, drive.duration_s, "timeout 12 cangen vcan0 -I 3F0 -L 8 -D i -g 0.2 || true");
+  ASSERT_EQ(live.status, 0) << read_file(live.run_log);
+  std::size_t foreign = 0;
+  for (const Record& r : live.capture)
+    if (r.frame.id == 0x3F0) ++foreign;
+  EXPECT_GT(foreign, 5000U) << "the flood did not happen";
+  const std::string totals = last_counters_line(read_file(live.run_log));
+  EXPECT_NE(totals.find("0 unknown id, 0 unmapped"), std::string::npos) << totals;
+  std::vector<Record> without_flood;
+  for (const Record& r : live.capture)
+    if (r.frame.id != 0x3F0) without_flood.push_back(r);
+  const std::optional<std::int64_t> offset = offset_ns(drive, without_flood);
+  ASSERT_TRUE(offset.has_value());
+  const double jitter_s = playback_jitter_s(drive.records, without_flood, *offset);
+  const Motion m = motion_of(drive.truth);
+  const double tolerance_m =
+      jitter_s * (m.speed_variation_mps + m.max_speed_mps) + 0.010 * m.max_speed_mps + 0.05;
+  const std::vector<gw::Solution> ref = decode_solutions(replay(drive.log));
+  double worst_m = 0.0;
+  std::size_t compared = 0;
+  for (const gw::Solution& s : decode_solutions(without_flood, seconds(*offset))) {
+    if (const std::optional<Difference> d = against(s, ref)) {
+      worst_m = std::max(worst_m, d->horizontal_m);
+      ++compared;
+    }
+  }
+  std::printf("%zu foreign frames; jitter %.2f ms; worst %.3f m (tolerance %.3f m)\n", foreign,
+              jitter_s * 1e3, worst_m, tolerance_m);
+  EXPECT_GT(compared, static_cast<std::size_t>(80.0 * drive.duration_s));
+  EXPECT_LE(worst_m, tolerance_m);
+}
+
+// GIVEN a configuration with a misspelt key, THEN navgw run exits with status 2 before touching the bus and
+// names the file, line and key path.
+TEST(GatewayVcan, AMalformedConfigurationIsAClearErrorAndANonZeroExit) {
+  std::string text = read_file(kConfig);
+  const std::string key = "timeout_cycles = 2";
+  const std::size_t at = text.find(key);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, key.size(), "timeout_cycle = 2");
+  // Relative paths resolve against the configuration's directory: point the DBC paths at the sources.
+  const std::string rel = "../../dbc/";
+  for (std::size_t p; (p = text.find(rel)) != std::string::npos;)
+    text.replace(p, rel.size(), kSource + "/dbc/");
+  const std::string file = scratch("bad.toml");
+  std::ofstream(file) << text;
+  const std::string err = scratch("bad.err");
+  const int status = sh("'" + kNavgw + "' run --config '" + file + "' --duration 2 > '" + err + "' 2>&1");
+  EXPECT_EQ(status, 2) << read_file(err);
+  EXPECT_NE(read_file(err).find("health.timeout_cycle"), std::string::npos) << read_file(err);
+  EXPECT_NE(read_file(err).find("bad.toml:"), std::string::npos) << read_file(err);
+}
+
+}  // namespace
+}  // namespace navgw::vcan
