@@ -62,6 +62,9 @@ EvaluateResult evaluate_nav_log(const EvaluateOptions& options) {
   ReplayFilesOptions fo;
   fo.directory = options.out_dir;
   fo.name = options.capture.stem().string();
+  // Solution times are the capture's minus the offset: UTC again with the offset added back.
+  if (const UtcOffset utc = utc_offset_of_log(first_frame_time_s(options.capture)))
+    fo.utc_minus_t_s = *utc + result.time_offset_s;
   ReplayFiles files(fo, std::move(truth));
 
   RunCounters rc;

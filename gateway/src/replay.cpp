@@ -57,6 +57,7 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   ReplayFilesOptions fo;
   fo.directory = options.out_dir;
   fo.name = config.file.stem().string();
+  fo.utc_minus_t_s = utc_offset_of_log(first_frame_time_s(options.log));
   ReplayFiles files(fo, std::move(truth));
   pipeline.set_observer([&](const Solution& s) { files.add(s); });
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <utility>
 
+#include "navgw/can/candump.hpp"
 #include "navgw/gateway/text_escape.hpp"
 #include "navgw/nav/rotation.hpp"
 
@@ -330,6 +331,24 @@ TrajectoryLoad load_trajectory_csv(const std::filesystem::path& path) {
     return load;
   }
   return read_trajectory_csv(in);
+}
+
+UtcOffset utc_offset_of_log(std::optional<double> first_frame_s) noexcept {
+  constexpr double kYear2000_s = 946'684'800.0;
+  constexpr double kYear2100_s = 4'102'444'800.0;
+  if (first_frame_s && *first_frame_s >= kYear2000_s && *first_frame_s < kYear2100_s) return 0.0;
+  return std::nullopt;
+}
+
+std::optional<double> first_frame_time_s(const std::filesystem::path& path) {
+  if (path == "-") return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  can::CandumpReader reader(in);
+  can::CandumpRecord r;
+  for (can::ReadResult res; (res = reader.next(r)) != can::ReadResult::kEnd;)
+    if (res == can::ReadResult::kRecord) return static_cast<double>(r.t_ns) * 1e-9;
+  return std::nullopt;
 }
 
 }  // namespace navgw::gw

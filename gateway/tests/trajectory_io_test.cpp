@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -335,6 +336,20 @@ TEST(GeoJsonWriter, AnEmptyTrackIsAnEmptyCollection) {
   const test::Json doc = geojson_of({}, {});
   EXPECT_EQ(doc["type"].string, "FeatureCollection");
   EXPECT_TRUE(doc["features"].array.empty());
+}
+
+// GIVEN a log stamped with UNIX times (candump -L live) and one on a boot clock, THEN the first maps to
+// UTC with offset 0 and the second has no UTC.
+TEST(UtcOffsetOfLog, UnixTimesAreUtcBootClocksAreNot) {
+  EXPECT_EQ(utc_offset_of_log(1700000000.25), UtcOffset(0.0));
+  EXPECT_EQ(utc_offset_of_log(52.75), std::nullopt);
+  EXPECT_EQ(utc_offset_of_log(std::nullopt), std::nullopt);
+  const std::string log = std::string(NAVGW_TEST_OUTPUT_DIR) + "/utc_probe.log";
+  std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);
+  std::ofstream(log) << "not a frame\n(1700000000.500000) can0 123#01\n(1700000001.000000) can0 123#02\n";
+  ASSERT_TRUE(first_frame_time_s(log).has_value());
+  EXPECT_NEAR(*first_frame_time_s(log), 1700000000.5, 1e-6);
+  EXPECT_EQ(first_frame_time_s(log + ".missing"), std::nullopt);
 }
 
 }  // namespace

@@ -76,6 +76,14 @@ class TrajectoryCsvWriter {
 // from a GNSS fix's UTC field. Without it no times are written.
 using UtcOffset = std::optional<double>;
 
+// The offset of a candump log whose first frame is at first_frame_s: 0 when that reads as a UNIX time
+// between 2000 and 2100 (candump -L on a live system stamps CLOCK_REALTIME, i.e. UTC), nullopt for
+// another clock (a boot clock starts near 0). nullopt without a first frame.
+[[nodiscard]] UtcOffset utc_offset_of_log(std::optional<double> first_frame_s) noexcept;
+
+// The time of the first frame of the candump log at `path`, if it can be read ("-" is not peeked at).
+[[nodiscard]] std::optional<double> first_frame_time_s(const std::filesystem::path& path);
+
 class GpxWriter {
  public:
   GpxWriter(std::ostream& out, std::string_view track_name, UtcOffset utc_minus_t_s);  // writes the head
