@@ -438,6 +438,7 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
                                           {"gyro_magnetometer", HeadingSourceConfig::kGyroMagnetometer}});
     c.navigation.standstill_bias = t->opt_bool("standstill_bias", true);
     c.navigation.odometry_bias = t->opt_bool("odometry_bias", false);
+    c.navigation.max_position_sigma_m = t->opt_positive("max_position_sigma_m", 50.0);
     t->finish();
   }
   {

@@ -403,6 +403,7 @@ DrNavigatorConfig dr_config_from(const Config& c) {
   }
   d.standstill_bias = c.navigation.standstill_bias;
   d.odometry_bias = c.navigation.odometry_bias;
+  d.max_position_sigma_m = c.navigation.max_position_sigma_m;
   if (c.baro) {
     d.has_baro = true;
     d.baro_height_change_only = c.baro->mode == BaroModeConfig::kHeightChange;

@@ -128,6 +128,7 @@ struct NavigationConfig {
   HeadingSourceConfig heading = HeadingSourceConfig::kGyro;
   bool standstill_bias = true;  // learn the gyro bias at rest
   bool odometry_bias = false;   // observe the gyro bias against differential odometry while driving
+  double max_position_sigma_m = 50.0;  // the position is flagged invalid beyond this 1-sigma horizontal
 };
 
 struct InitConfig {
