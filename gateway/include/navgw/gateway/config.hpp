@@ -126,8 +126,8 @@ enum class InitSource : std::uint8_t { kConfig, kGnss, kStored };
 struct NavigationConfig {
   std::string mode = "dead_reckoning";
   HeadingSourceConfig heading = HeadingSourceConfig::kGyro;
-  bool standstill_bias = true;  // learn the gyro bias at rest
-  bool odometry_bias = false;   // observe the gyro bias against differential odometry while driving
+  bool standstill_bias = true;         // learn the gyro bias at rest
+  bool odometry_bias = false;          // observe the gyro bias against differential odometry while driving
   double max_position_sigma_m = 50.0;  // the position is flagged invalid beyond this 1-sigma horizontal
 };
 
