@@ -10,6 +10,7 @@ add_library(navgw_gateway
   src/dbc_commands.cpp
   src/id_list.cpp
   src/config.cpp
+  src/navigator.cpp
   src/dr_navigator.cpp
   src/ins_navigator.cpp
   src/output.cpp

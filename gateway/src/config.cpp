@@ -429,8 +429,13 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
   read_buses(top, c);
 
   if (auto t = top.sub("navigation")) {
-    c.navigation.mode =
-        t->opt_choice<std::string>("mode", "dead_reckoning", {{"dead_reckoning", "dead_reckoning"}});
+    c.navigation.mode = t->opt_choice<std::string>("mode", "dead_reckoning",
+                                                   {{"dead_reckoning", "dead_reckoning"}, {"ins", "ins"}});
+    c.navigation.imu_grade = t->opt_choice<std::string>("imu_grade", "industrial",
+                                                        {{"consumer", "consumer"},
+                                                         {"industrial", "industrial"},
+                                                         {"tactical", "tactical"},
+                                                         {"navigation", "navigation"}});
     c.navigation.heading = t->opt_choice("heading", HeadingSourceConfig::kGyro,
                                          {{"gyro", HeadingSourceConfig::kGyro},
                                           {"odometry", HeadingSourceConfig::kOdometry},
@@ -522,8 +527,12 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
   }
   top.finish();
 
-  // What the dead-reckoning navigator cannot do without.
-  if (!c.wheels) top.fail_here("[inputs.wheels] is required for navigation.mode = \"dead_reckoning\"");
+  // What the navigators cannot do without.
+  if (!c.wheels) top.fail_here("[inputs.wheels] is required (both navigation modes use the odometer)");
+  if (c.navigation.mode == "ins" && !c.imu)
+    top.fail_here(
+        "navigation.mode = \"ins\" needs a six-axis [inputs.imu] (an ESC cluster is not enough "
+        "for the strapdown mechanization; use \"dead_reckoning\")");
   if (!c.imu && !c.esc && c.navigation.heading == HeadingSourceConfig::kGyro)
     top.fail_here("heading = \"gyro\" needs [inputs.imu] or [inputs.esc]");
   if (!c.mag && (c.navigation.heading == HeadingSourceConfig::kMagnetometer ||

@@ -348,44 +348,9 @@ void DeadReckoningNavigator::fill(double t_s, Solution& out) const {
 
 DrNavigatorConfig dr_config_from(const Config& c) {
   DrNavigatorConfig d;
-  nav::OdometryConfig& o = d.odometry;
-  o.geometry = {c.vehicle.wheelbase_m, c.vehicle.track_front_m, c.vehicle.track_rear_m};
-  for (std::size_t i = 0; i < 4; ++i)
-    o.wheels[i] = {c.vehicle.wheel_radius_m > 0 ? c.vehicle.wheel_radius_m : 0.31, c.vehicle.wheel_scale[i]};
-  o.compensation = c.vehicle.turn_compensation == "axle_average" ? nav::TurnCompensation::kAxleAverage
-                                                                 : nav::TurnCompensation::kLeverArm;
-  o.speed_wheels = c.vehicle.speed_wheels == "front" ? nav::SpeedWheels::kFrontAxle
-                   : c.vehicle.speed_wheels == "all" ? nav::SpeedWheels::kAllFour
-                                                     : nav::SpeedWheels::kRearAxle;
-  if (c.wheels) {
-    const WheelsConfig& w = *c.wheels;
-    o.sign = w.signed_speeds ? nav::SpeedSign::kSigned : nav::SpeedSign::kMagnitudeWithGear;
-    if (w.kind == WheelInput::kTicks) {
-      o.input = nav::WheelInputKind::kTickCounter;
-      o.ticks.width_bits = w.counter_bits;
-      o.ticks.ticks_per_revolution = w.ticks_per_revolution;
-      o.sign = nav::SpeedSign::kMagnitudeWithGear;
-    } else {
-      switch (w.unit) {
-        case SpeedUnit::kKmh:
-          d.speed_scale = 1.0 / 3.6;
-          break;
-        case SpeedUnit::kMps:
-          d.speed_scale = 1.0;
-          break;
-        case SpeedUnit::kMph:
-          d.speed_scale = 0.44704;
-          break;
-        case SpeedUnit::kRpm:
-          d.speed_scale = 2.0 * std::numbers::pi / 60.0;
-          o.input = nav::WheelInputKind::kAngularSpeedRadps;
-          break;
-        case SpeedUnit::kRadps:
-          o.input = nav::WheelInputKind::kAngularSpeedRadps;
-          break;
-      }
-    }
-  }
+  const OdometerFromConfig odometer = odometer_from(c);
+  d.odometry = odometer.odometry;
+  d.speed_scale = odometer.speed_scale;
   d.rate_source = c.imu ? RateSource::kImu : c.esc ? RateSource::kEsc : RateSource::kNone;
   switch (c.navigation.heading) {
     case HeadingSourceConfig::kGyro:

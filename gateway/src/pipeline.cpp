@@ -11,7 +11,7 @@
 
 #include "navgw/can/dbc_parser.hpp"
 #include "navgw/can/e2e_dbc.hpp"
-#include "navgw/gateway/dr_navigator.hpp"
+#include "navgw/gateway/navigator.hpp"
 #include "navgw/nav/imu_model.hpp"
 #include "navgw/nav/rotation.hpp"
 
@@ -333,7 +333,7 @@ Pipeline::Pipeline(const Config& config) : impl_(std::make_unique<Impl>()) {
 
   const std::array<double, 3>& m = config.vehicle.imu_mounting_deg;
   im.C_b_v = nav::ImuMounting::from_euler({m[0] * kDeg, m[1] * kDeg, m[2] * kDeg}, nav::Vec3::Zero()).C_b_v;
-  im.navigator = std::make_unique<DeadReckoningNavigator>(dr_config_from(config));
+  im.navigator = make_navigator(config);
 
   can::DbcParseResult out_dbc = can::load_dbc(config.output.dbc);
   if (!out_dbc.ok()) {

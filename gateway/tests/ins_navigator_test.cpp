@@ -4,7 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 
+#include "navgw/gateway/config.hpp"
+#include "navgw/gateway/replay.hpp"
 #include "navgw/nav/earth.hpp"
 #include "navgw/nav/rotation.hpp"
 #include "navgw/nav/sensor_sim.hpp"
@@ -103,6 +110,82 @@ TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
   EXPECT_NE(end.gyro_bias_z_radps, 0.0);
   EXPECT_NE(end.baro_bias_m, 0.0);
   EXPECT_GT(end.distance_m, 450.0);
+}
+
+// The example configuration (gateway/config/vehicle_sensors.toml) switched to the Kalman filter with the
+// simulated GNSS receiver mapped, its relative paths made absolute, written next to the test's outputs.
+std::string ins_config() {
+  std::ifstream in(std::string(NAVGW_SOURCE_DIR) + "/gateway/config/vehicle_sensors.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    for (std::size_t p = 0; (p = text.find(from, p)) != std::string::npos; p += to.size())
+      text.replace(p, from.size(), to);
+  };
+  replace("mode = \"dead_reckoning\"", "mode = \"ins\"");
+  replace("../../dbc/", std::string(NAVGW_SOURCE_DIR) + "/dbc/");
+  replace("[output]", R"([inputs.gnss]
+bus = "vehicle"
+latitude = "GNSS_POSITION.GNSS_LATITUDE"
+longitude = "GNSS_POSITION.GNSS_LONGITUDE"
+altitude = "GNSS_ALTITUDE.GNSS_ALTITUDE"
+vel_n = "GNSS_VELOCITY.GNSS_VEL_N"
+vel_e = "GNSS_VELOCITY.GNSS_VEL_E"
+vel_d = "GNSS_VELOCITY.GNSS_VEL_D"
+fix = "GNSS_ALTITUDE.GNSS_FIX_TYPE"
+min_fix = 3
+
+[output])");
+  std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);
+  const std::string path = std::string(NAVGW_TEST_OUTPUT_DIR) + "/ins.toml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+// GIVEN two minutes of the simulated urban drive with GNSS (industrial IMU, seed 3), WHEN replayed with
+// navigation.mode = "ins", THEN the gateway runs the Kalman filter: it navigates with GNSS for most of the
+// drive and stays within a few metres of the truth.
+TEST(InsMode, ReplayOfASimulatedDriveWithGnssNavigatesOnTheFilter) {
+  const std::string dir = NAVGW_TEST_OUTPUT_DIR;
+  const std::string log = dir + "/ins_drive.log";
+  const std::string truth = dir + "/ins_truth.csv";
+  const std::string command = std::string("'") + NAVGW_BINARY +
+                              "' sim urban --duration 120 --gnss --seed 3 --dbc '" + NAVGW_SOURCE_DIR +
+                              "/dbc/vehicle_sensors.dbc' --out-log '" + log + "' --truth '" + truth +
+                              "' 2>/dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  const Config config = load_config(ins_config());
+  EXPECT_EQ(config.navigation.mode, "ins");
+  ReplayOptions o;
+  o.log = log;
+  o.truth = truth;
+  o.out_dir = dir + "/ins_replay";
+  const ReplayResult r = run_replay(config, o);
+  ASSERT_TRUE(r.truth.has_value());
+  std::printf("INS replay: %s\n", describe(*r.truth).c_str());
+  EXPECT_GT(r.truth->compared, 9000U);
+  EXPECT_LT(r.truth->horizontal_m.rms, 5.0);
+  EXPECT_LT(r.truth->heading_deg.rms, 2.0);
+}
+
+// GIVEN navigation.mode = "ins" with only an ESC cluster, THEN the configuration is refused with the reason.
+TEST(InsMode, NeedsASixAxisImu) {
+  std::ifstream in(std::string(NAVGW_SOURCE_DIR) + "/gateway/config/rav4.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text.replace(text.find("mode = \"dead_reckoning\""), std::string("mode = \"dead_reckoning\"").size(),
+               "mode = \"ins\"");
+  const std::string probe = std::string(NAVGW_TEST_OUTPUT_DIR) + "/ins_esc.toml";
+  std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);
+  std::ofstream(probe) << text;
+  try {
+    (void)load_config(probe);
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs a six-axis [inputs.imu]"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

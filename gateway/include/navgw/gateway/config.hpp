@@ -124,7 +124,8 @@ enum class HeadingSourceConfig : std::uint8_t { kGyro, kOdometry, kMagnetometer,
 enum class InitSource : std::uint8_t { kConfig, kGnss, kStored };
 
 struct NavigationConfig {
-  std::string mode = "dead_reckoning";
+  std::string mode = "dead_reckoning";   // dead_reckoning | ins (the Kalman filter; needs [inputs.imu])
+  std::string imu_grade = "industrial";  // ins: the process noise of this IMU grade (nav sensor_sim.hpp)
   HeadingSourceConfig heading = HeadingSourceConfig::kGyro;
   bool standstill_bias = true;         // learn the gyro bias at rest
   bool odometry_bias = false;          // observe the gyro bias against differential odometry while driving

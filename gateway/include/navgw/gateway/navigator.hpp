@@ -6,8 +6,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 
+#include "navgw/gateway/config.hpp"
 #include "navgw/gateway/solution.hpp"
 #include "navgw/nav/odometry.hpp"
 #include "navgw/nav/types.hpp"
@@ -58,5 +60,16 @@ class Navigator {
   // The solution as of the latest measurement; `t_s` is the time it is reported for.
   virtual void fill(double t_s, Solution& out) const = 0;
 };
+
+// The wheel odometer a configuration describes ([vehicle], [inputs.wheels]) and the factor from the wheel
+// signal's unit to the odometer's input unit (m/s, or rad/s for angular speeds).
+struct OdometerFromConfig {
+  nav::OdometryConfig odometry;
+  double speed_scale = 1.0;
+};
+[[nodiscard]] OdometerFromConfig odometer_from(const Config& config);
+
+// The navigator navigation.mode asks for: DeadReckoningNavigator or InsNavigator.
+[[nodiscard]] std::unique_ptr<Navigator> make_navigator(const Config& config);
 
 }  // namespace navgw::gw
