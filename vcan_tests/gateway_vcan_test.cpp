@@ -10,10 +10,12 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "navgw/can/candump.hpp"
@@ -256,6 +258,42 @@ std::vector<Record> replay(const std::string& log) {
   return read_log(o.out_dir.string() + "/nav.log");
 }
 
+// Decodes the frames of one output message and reads their signals by name.
+class MessageReader {
+ public:
+  explicit MessageReader(const std::string& message)
+      : codec_(gw::load_dbc_or_throw(kOutputDbc)), mc_(codec_.find(message)) {
+    EXPECT_NE(mc_, nullptr) << message;
+    if (mc_ != nullptr) values_.resize(mc_->signal_count());
+  }
+  // Decodes `frame` if it is a frame of the message.
+  bool read(const can::Frame& frame) {
+    if (mc_ == nullptr || frame.id != mc_->message().id()) return false;
+    mc_->decode(frame, values_);
+    return true;
+  }
+  [[nodiscard]] double operator[](std::string_view signal) const {
+    for (std::size_t i = 0; mc_ != nullptr && i < mc_->message().signals().size(); ++i)
+      if (mc_->message().signals()[i].name == signal) return values_[i].value;
+    ADD_FAILURE() << "no signal " << signal;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  can::Codec codec_;
+  const can::MessageCodec* mc_;
+  std::vector<can::SignalValue> values_;
+};
+
+// The last value of a NAV_DIAGNOSTICS signal in the capture.
+double last_diagnostic(const std::vector<Record>& capture, const std::string& signal) {
+  MessageReader diagnostics("NAV_DIAGNOSTICS");
+  double value = -1.0;
+  for (const Record& r : capture)
+    if (diagnostics.read(r.frame)) value = diagnostics[signal];
+  return value;
+}
+
 // The output frames grouped into slots: NAV_STATUS (when due) and NAV_TIME open a slot.
 struct Slot {
   std::int64_t time_ms = -1;  // SOLUTION_TIME
@@ -263,8 +301,7 @@ struct Slot {
 };
 
 std::vector<Slot> slots(const std::vector<Record>& records) {
-  const can::Codec codec(gw::load_dbc_or_throw(kOutputDbc));
-  std::vector<can::SignalValue> values(codec.max_signal_count());
+  MessageReader time("NAV_TIME");
   std::vector<Slot> out;
   for (const Record& r : records) {
     const std::uint32_t id = r.frame.id;
@@ -274,11 +311,7 @@ std::vector<Slot> slots(const std::vector<Record>& records) {
                         !(out.size() > 0 && out.back().ids.size() == 1 && out.back().ids[0] == kNavStatus));
     if (opens || out.empty()) out.emplace_back();
     out.back().ids.push_back(id);
-    if (id == kNavTime) {
-      const can::DecodedFrame d = codec.decode(r.frame, values);
-      EXPECT_NE(d.message, nullptr);
-      out.back().time_ms = std::llround(values[2].value * 1000.0);  // CRC, ALIVE, SOLUTION_TIME
-    }
+    if (time.read(r.frame)) out.back().time_ms = std::llround(time["SOLUTION_TIME"] * 1000.0);
   }
   return out;
 }
@@ -334,25 +367,6 @@ Motion motion_of(const std::string& truth_csv) {
     last_rate = rate;
   }
   return m;
-}
-
-// The last value of a NAV_DIAGNOSTICS signal in the capture.
-double last_diagnostic(const std::vector<Record>& capture, const std::string& signal) {
-  const can::Codec codec(gw::load_dbc_or_throw(kOutputDbc));
-  const can::MessageCodec* mc = codec.find("NAV_DIAGNOSTICS");
-  EXPECT_NE(mc, nullptr);
-  std::size_t index = 0;
-  while (index < mc->message().signals().size() && mc->message().signals()[index].name != signal)
-    ++index;
-  EXPECT_LT(index, mc->message().signals().size()) << signal;
-  std::vector<can::SignalValue> values(mc->signal_count());
-  double value = -1.0;
-  for (const Record& r : capture) {
-    if (r.frame.id != kNavDiagnostics) continue;
-    mc->decode(r.frame, values);
-    value = values[index].value;
-  }
-  return value;
 }
 
 // GIVEN a simulated drive played onto vcan0 in real time, WHEN navgw runs on vcan0, THEN its frames agree
@@ -440,38 +454,38 @@ TEST(GatewayVcan, WheelDropoutShowsInTheStatusFrame) {
   ASSERT_TRUE(offset.has_value());
   const double jitter_s = playback_jitter_s(cut, live.capture, *offset);
 
+  // The last wheel frame the kernel delivered, and the longest gap between wheel frames before it: a
+  // timeout before the dropout is correct only if the kernel itself saw more than two cycles of silence.
   std::int64_t last_wheels_ns = 0;
-  for (const Record& r : live.capture)
-    if (r.frame.id == kWheelSpeeds) last_wheels_ns = r.t_ns;
-  const can::Codec codec(gw::load_dbc_or_throw(kOutputDbc));
-  const can::MessageCodec* status = codec.find("NAV_STATUS");
-  ASSERT_NE(status, nullptr);
-  std::vector<can::SignalValue> v(status->signal_count());
-  const auto signal = [&](const char* name) {
-    for (std::size_t i = 0; i < status->message().signals().size(); ++i)
-      if (status->message().signals()[i].name == name) return v[i].value;
-    ADD_FAILURE() << name;
-    return -1.0;
-  };
+  double longest_gap_s = 0.0;
+  for (const Record& r : live.capture) {
+    if (r.frame.id != kWheelSpeeds) continue;
+    if (last_wheels_ns != 0) longest_gap_s = std::max(longest_gap_s, seconds(r.t_ns - last_wheels_ns));
+    last_wheels_ns = r.t_ns;
+  }
+  constexpr double kTwoWheelCycles_s = 2 * 0.020;
+  MessageReader status("NAV_STATUS");
   std::optional<std::int64_t> flagged_ns;
   bool flagged_before = false;
   for (const Record& r : live.capture) {
-    if (r.frame.id != kNavStatus) continue;
-    status->decode(r.frame, v);
-    const bool timeout = signal("WHEELS_TIMEOUT") == 1.0;
-    if (r.t_ns < last_wheels_ns && timeout && r.t_ns > stop_ns + *offset - 5'000'000'000)
-      flagged_before = true;  // while the wheels were still coming, in the drive
+    if (!status.read(r.frame)) continue;
+    const bool timeout = status["WHEELS_TIMEOUT"] == 1.0;
+    // Before the dropout, from the first wheel frame on (the wheels start timed out).
+    if (r.t_ns < last_wheels_ns && r.t_ns > *offset + drive.records.front().t_ns + 2'000'000'000 && timeout)
+      flagged_before = true;
     if (r.t_ns > last_wheels_ns && timeout && !flagged_ns) {
       flagged_ns = r.t_ns;
-      EXPECT_EQ(signal("NAV_MODE"), 4.0) << "invalid without wheels";
+      EXPECT_EQ(status["NAV_MODE"], 4.0) << "invalid without wheels";
     }
   }
   ASSERT_TRUE(flagged_ns.has_value()) << "WHEELS_TIMEOUT never set";
   const double delay_s = seconds(*flagged_ns - last_wheels_ns);
   std::printf("wheel timeout flagged %.1f ms after the last wheel frame (jitter %.2f ms)\n", delay_s * 1e3,
               jitter_s * 1e3);
-  EXPECT_LE(delay_s, 2 * 0.020 + 0.100 + jitter_s + 0.010);
-  EXPECT_FALSE(flagged_before) << "a wheel timeout while the wheel frames were still arriving";
+  EXPECT_LE(delay_s, kTwoWheelCycles_s + 0.100 + jitter_s + 0.010);
+  if (flagged_before) {
+    EXPECT_GT(longest_gap_s, kTwoWheelCycles_s) << "a wheel timeout while the wheel frames kept coming";
+  }
 }
 
 // GIVEN frames with a corrupted CRC, repeated frames (same alive counter) and short frames (4 of 8 bytes,
