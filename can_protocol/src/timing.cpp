@@ -9,6 +9,12 @@ namespace {
 
 constexpr std::uint32_t kExtendedKeyBit = 0x80000000U;  // as a DBC's BO_ id marks 29-bit identifiers
 
+// since + timeout (timeout >= 0), saturated at the largest time instead of overflowing.
+std::int64_t deadline_ns(std::int64_t since_ns, std::int64_t timeout_ns) noexcept {
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  return since_ns > kMax - timeout_ns ? kMax : since_ns + timeout_ns;
+}
+
 // now - since, 0 if now is not later, saturated instead of overflowing for far-apart clocks.
 std::int64_t elapsed_ns(std::int64_t now_ns, std::int64_t since_ns) noexcept {
   if (now_ns <= since_ns) return 0;
@@ -21,14 +27,21 @@ std::int64_t elapsed_ns(std::int64_t now_ns, std::int64_t since_ns) noexcept {
 
 void CycleEstimator::add_interval(std::int64_t interval_ns) noexcept {
   if (interval_ns <= 0) return;
+  // sorted_ holds the same count_ intervals as the ring, ascending: the evicted one leaves it and the new
+  // one is inserted in place, a few moves instead of a selection over the window on every frame.
+  const auto held_end = sorted_.begin() + static_cast<std::ptrdiff_t>(count_);
+  auto end = held_end;
+  if (count_ == kWindow) {
+    const auto evicted = std::lower_bound(sorted_.begin(), held_end, intervals_[next_]);
+    end = std::move(evicted + 1, held_end, evicted);
+  }
+  const auto pos = std::upper_bound(sorted_.begin(), end, interval_ns);
+  std::move_backward(pos, end, end + 1);
+  *pos = interval_ns;
   intervals_[next_] = interval_ns;
   next_ = (next_ + 1) % kWindow;
   count_ = std::min(count_ + 1, kWindow);
-  // The ring's first count_ slots are the held intervals (it fills from slot 0), in whatever order.
-  std::array<std::int64_t, kWindow> sorted = intervals_;
-  const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(count_ / 2);
-  std::nth_element(sorted.begin(), mid, sorted.begin() + static_cast<std::ptrdiff_t>(count_));
-  median_ns_ = *mid;
+  median_ns_ = sorted_[count_ / 2];
 }
 
 void CycleEstimator::reset() noexcept {
@@ -60,6 +73,8 @@ std::size_t TimeoutMonitor::add(std::uint32_t id, bool extended, std::int64_t cy
   m.extended = extended;
   m.given_cycle_ns = cycle_ns;
   messages_.push_back(m);
+  timeouts_ns_.push_back(timeout_ns(index));
+  earliest_deadline_ns_ = std::numeric_limits<std::int64_t>::min();  // the next poll checks them all
   const auto offset = pos - sorted_keys_.begin();
   sorted_keys_.insert(pos, k);
   sorted_indices_.insert(sorted_indices_.begin() + offset, index);
@@ -70,6 +85,7 @@ std::size_t TimeoutMonitor::add(std::uint32_t id, bool extended, std::int64_t cy
 void TimeoutMonitor::start(std::int64_t now_ns) noexcept {
   start_ns_ = now_ns;
   started_ = true;
+  earliest_deadline_ns_ = std::numeric_limits<std::int64_t>::min();
 }
 
 void TimeoutMonitor::ensure_started(std::int64_t now_ns) noexcept {
@@ -92,6 +108,10 @@ FeedResult TimeoutMonitor::feed(std::uint32_t id, bool extended, std::int64_t t_
   ++m.frames;
   const bool recovered = m.state == MessageState::kTimedOut;
   m.state = MessageState::kAlive;
+  // The learned cycle may have shortened this message's timeout: its deadline can move earlier.
+  const std::int64_t timeout = timeout_ns(index);
+  timeouts_ns_[index] = timeout;
+  if (timeout > 0) earliest_deadline_ns_ = std::min(earliest_deadline_ns_, deadline_ns(m.last_ns, timeout));
   return {recovered ? FeedStatus::kRecovered : FeedStatus::kOk, index};
 }
 
@@ -117,17 +137,27 @@ bool TimeoutMonitor::bus_silent(std::int64_t now_ns) const noexcept {
 PollResult TimeoutMonitor::poll(std::int64_t now_ns) noexcept {
   ensure_started(now_ns);
   events_.clear();
-  for (std::size_t i = 0; i < messages_.size(); ++i) {
-    MessageTiming& m = messages_[i];
-    if (m.state == MessageState::kTimedOut) continue;
-    const std::int64_t timeout = timeout_ns(i);
-    if (timeout == 0) continue;
-    const bool never_seen = m.state == MessageState::kNeverSeen;
-    const std::int64_t silent = elapsed_ns(now_ns, never_seen ? start_ns_ : m.last_ns);
-    if (silent <= timeout) continue;
-    m.state = MessageState::kTimedOut;
-    ++m.timeouts;
-    events_.push_back({i, m.id, m.extended, never_seen, silent});
+  // A message times out when now passes its deadline (since + timeout): until the earliest one, which
+  // feed() keeps a lower bound of, no message can, and the scan is skipped.
+  if (now_ns > earliest_deadline_ns_) {
+    std::int64_t earliest = std::numeric_limits<std::int64_t>::max();
+    for (std::size_t i = 0; i < messages_.size(); ++i) {
+      MessageTiming& m = messages_[i];
+      if (m.state == MessageState::kTimedOut) continue;
+      const std::int64_t timeout = timeouts_ns_[i];
+      if (timeout == 0) continue;
+      const bool never_seen = m.state == MessageState::kNeverSeen;
+      const std::int64_t since = never_seen ? start_ns_ : m.last_ns;
+      const std::int64_t silent = elapsed_ns(now_ns, since);
+      if (silent <= timeout) {
+        earliest = std::min(earliest, deadline_ns(since, timeout));
+        continue;
+      }
+      m.state = MessageState::kTimedOut;
+      ++m.timeouts;
+      events_.push_back({i, m.id, m.extended, never_seen, silent});
+    }
+    earliest_deadline_ns_ = earliest;
   }
   PollResult r;
   r.timed_out = events_;

@@ -2,10 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <deque>
 #include <fstream>
 #include <map>
+#include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "navgw/can/candump.hpp"
 
@@ -36,6 +40,29 @@ TEST(CycleEstimator, FollowsACycleChangeWithinHalfAWindow) {
     e.add_interval(20 * kMs);
   EXPECT_EQ(e.median_ns(), 20 * kMs);  // the upper median of 8 x 10 ms and 8 x 20 ms
   EXPECT_EQ(e.count(), CycleEstimator::kWindow);
+}
+
+TEST(CycleEstimator, MedianMatchesASelectionOverTheLastWindow) {
+  // GIVEN intervals with many repeats (a few distinct values), so that equal keys leave and enter
+  constexpr unsigned kSeed = 20261213;
+  SCOPED_TRACE(::testing::Message() << "seed " << kSeed);
+  std::mt19937 rng(kSeed);
+  std::uniform_int_distribution<std::int64_t> interval(-1, 6);
+  CycleEstimator e;
+  std::deque<std::int64_t> window;
+  for (int i = 0; i < 2000; ++i) {
+    const std::int64_t v = interval(rng) * kMs;
+    e.add_interval(v);
+    if (v > 0) {
+      window.push_back(v);
+      if (window.size() > CycleEstimator::kWindow) window.pop_front();
+    }
+    // THEN the median is always the upper median of the last 16 positive intervals
+    std::vector<std::int64_t> sorted(window.begin(), window.end());
+    std::sort(sorted.begin(), sorted.end());
+    ASSERT_EQ(e.count(), sorted.size());
+    ASSERT_EQ(e.median_ns(), sorted.empty() ? 0 : sorted[sorted.size() / 2]) << "after " << i;
+  }
 }
 
 TEST(TimeoutMonitor, GivenCycleTimesOutAfterTenCyclesAndRecovers) {

@@ -30,7 +30,8 @@ class CycleEstimator {
   void reset() noexcept;
 
  private:
-  std::array<std::int64_t, kWindow> intervals_{};
+  std::array<std::int64_t, kWindow> intervals_{};  // ring in arrival order
+  std::array<std::int64_t, kWindow> sorted_{};     // the held intervals, ascending
   std::size_t next_ = 0;
   std::size_t count_ = 0;
   std::int64_t median_ns_ = 0;
@@ -123,6 +124,10 @@ class TimeoutMonitor {
   std::vector<std::uint32_t> sorted_keys_;   // id | bit 31 for 29-bit ids, ascending
   std::vector<std::size_t> sorted_indices_;  // message index of each sorted key
   std::vector<TimeoutEvent> events_;         // capacity = number of messages: poll never allocates
+  std::vector<std::int64_t> timeouts_ns_;    // timeout_ns() of each message, updated when it changes
+  // No message times out at or before this time (a lower bound of the deadlines of the messages that
+  // can time out; min() = unknown, the next poll scans them all).
+  std::int64_t earliest_deadline_ns_ = std::numeric_limits<std::int64_t>::min();
   std::int64_t start_ns_ = 0;
   std::int64_t last_frame_ns_ = std::numeric_limits<std::int64_t>::min();
   bool started_ = false;
