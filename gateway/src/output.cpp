@@ -111,6 +111,7 @@ void OutputScheduler::advance(std::int64_t now_ns, const Solution& solution,
 }
 
 std::int64_t OutputScheduler::next_slot_ns() const noexcept {
+  if (!started_) return std::numeric_limits<std::int64_t>::min();
   std::int64_t next = std::numeric_limits<std::int64_t>::max();
   for (const Scheduled& m : messages_)
     next = std::min(next, m.next_ns);

@@ -407,10 +407,13 @@ std::vector<MessageCount> Pipeline::message_counts() const {
 }
 
 void Pipeline::poll_timeouts(std::int64_t now_ns) {
+  for (Impl::Bus& b : impl_->buses)
+    counters_.timeouts += b.monitor.poll(now_ns).timed_out.size();
+}
+
+void Pipeline::report_timeouts(std::int64_t now_ns) {
   Impl& im = *impl_;
   std::uint8_t timed_out = 0;
-  for (Impl::Bus& b : im.buses)
-    counters_.timeouts += b.monitor.poll(now_ns).timed_out.size();
   for (const Impl::Binding& b : im.bindings)
     if (im.buses[b.bus].monitor.message(b.timing).state == can::MessageState::kTimedOut)
       timed_out |= b.sensors;
@@ -419,7 +422,12 @@ void Pipeline::poll_timeouts(std::int64_t now_ns) {
 
 void Pipeline::emit_outputs(std::int64_t now_ns, const OutputSink& sink) {
   Impl& im = *impl_;
+  // Every frame is checked against the timeouts before it is fed (a message that comes back late is
+  // counted as a timeout even between slots); the solution is only needed when a slot is due, and
+  // most frames (all but ~1 in 15 at a 1 kHz IMU) fall between slots.
   poll_timeouts(now_ns);
+  if (now_ns < im.output->next_slot_ns()) return;
+  report_timeouts(now_ns);
   im.navigator->fill(static_cast<double>(now_ns - epoch_ns_) * 1e-9, solution_);
   solution_.t_s = static_cast<double>(now_ns) * 1e-9;  // published on the absolute sensor time base
   diagnostics_.rejected_checksum = counters_.rejected_checksum;

@@ -47,7 +47,8 @@ class OutputScheduler {
   void advance(std::int64_t now_ns, const Solution& solution, const OutputDiagnostics& diagnostics,
                const Sink& sink);
 
-  // Earliest pending slot (for a live loop's timer).
+  // Earliest pending slot (for a live loop's timer); before the first advance() the minimum of int64:
+  // that first call is due whatever its time.
   [[nodiscard]] std::int64_t next_slot_ns() const noexcept;
   // The identifiers this gateway transmits on: nothing else is ever sent.
   [[nodiscard]] std::vector<IdFilter> owned_ids() const;

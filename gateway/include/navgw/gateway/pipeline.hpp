@@ -91,6 +91,7 @@ class Pipeline {
   [[nodiscard]] const OutputCounters& output_counters() const noexcept;
   [[nodiscard]] std::vector<OutputMessageCount> output_message_counts() const;
   [[nodiscard]] std::vector<MessageCount> message_counts() const;
+  // The solution of the latest output slot: what the output frames last published.
   [[nodiscard]] const Solution& solution() const noexcept { return solution_; }
   [[nodiscard]] std::int64_t epoch_ns() const noexcept { return epoch_ns_; }
 
@@ -98,6 +99,7 @@ class Pipeline {
   struct Impl;
   void process(std::size_t bus, const can::TimedFrame& frame);
   void poll_timeouts(std::int64_t now_ns);
+  void report_timeouts(std::int64_t now_ns);
   void emit_outputs(std::int64_t now_ns, const OutputSink& sink);
 
   std::unique_ptr<Impl> impl_;
