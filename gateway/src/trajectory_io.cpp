@@ -1,5 +1,6 @@
 #include "navgw/gateway/trajectory_io.hpp"
 
+#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include <array>
@@ -92,10 +93,11 @@ TrajectoryCsvWriter::TrajectoryCsvWriter(std::ostream& out) : out_(out) {
 
 void TrajectoryCsvWriter::write(const TrajectoryPoint& p) {
   fmt::memory_buffer line;
-  // "{}" is the shortest text that reads back to the same double.
-  fmt::format_to(std::back_inserter(line), "{},{},{},{},{},{},{},{},{},{}\n", p.t_s, p.lat_rad * kRadToDeg,
-                 p.lon_rad * kRadToDeg, p.h_m, p.vn_mps, p.ve_mps, p.vd_mps, p.roll_rad * kRadToDeg,
-                 p.pitch_rad * kRadToDeg, signed_degrees(p.yaw_rad));
+  // "{}" is the shortest text that reads back to the same double. The format is compiled (as the other
+  // per-point ones): parsing it at run time, once per solution, cost as much as the formatting.
+  fmt::format_to(std::back_inserter(line), FMT_COMPILE("{},{},{},{},{},{},{},{},{},{}\n"), p.t_s,
+                 p.lat_rad * kRadToDeg, p.lon_rad * kRadToDeg, p.h_m, p.vn_mps, p.ve_mps, p.vd_mps,
+                 p.roll_rad * kRadToDeg, p.pitch_rad * kRadToDeg, signed_degrees(p.yaw_rad));
   write_buffer(out_, line);
   ++rows_;
 }
@@ -122,8 +124,8 @@ void GpxWriter::write(const TrajectoryPoint& p) {
     ++segments_;
   }
   // 1e-9 degrees is 0.1 mm on the ground.
-  fmt::format_to(it, "<trkpt lat=\"{:.9f}\" lon=\"{:.9f}\"><ele>{:.3f}</ele>", p.lat_rad * kRadToDeg,
-                 p.lon_rad * kRadToDeg, p.h_m);
+  fmt::format_to(it, FMT_COMPILE("<trkpt lat=\"{:.9f}\" lon=\"{:.9f}\"><ele>{:.3f}</ele>"),
+                 p.lat_rad * kRadToDeg, p.lon_rad * kRadToDeg, p.h_m);
   if (utc_minus_t_s_) fmt::format_to(it, "<time>{}</time>", utc_timestamp(p.t_s + *utc_minus_t_s_));
   fmt::format_to(it, "</trkpt>\n");
   write_buffer(out_, b);
@@ -154,8 +156,8 @@ GeoJsonWriter::GeoJsonWriter(std::ostream& out, std::string_view track_name, Utc
 
 void GeoJsonWriter::write_position(const TrajectoryPoint& p) {
   fmt::memory_buffer b;
-  fmt::format_to(std::back_inserter(b), "{}\n[{:.9f},{:.9f},{:.3f}]", run_points_ == 0 ? "" : ",",
-                 p.lon_rad * kRadToDeg, p.lat_rad * kRadToDeg, p.h_m);
+  fmt::format_to(std::back_inserter(b), FMT_COMPILE("{}\n[{:.9f},{:.9f},{:.3f}]"),
+                 run_points_ == 0 ? "" : ",", p.lon_rad * kRadToDeg, p.lat_rad * kRadToDeg, p.h_m);
   write_buffer(out_, b);
   ++run_points_;
   t_end_s_ = p.t_s;
