@@ -91,6 +91,7 @@ void OutputScheduler::advance(std::int64_t now_ns, const Solution& solution,
     for (Scheduled& m : messages_)
       m.next_ns = (now_ns / m.period_ns + 1) * m.period_ns;
     started_ = true;
+    update_next_slot();
     return;
   }
   for (;;) {
@@ -98,7 +99,10 @@ void OutputScheduler::advance(std::int64_t now_ns, const Solution& solution,
     Scheduled* due = nullptr;
     for (Scheduled& m : messages_)
       if (m.next_ns <= now_ns && (due == nullptr || m.next_ns < due->next_ns)) due = &m;
-    if (due == nullptr) return;
+    if (due == nullptr) {
+      update_next_slot();
+      return;
+    }
     // After a gap longer than a period only the latest slot is sent: stale slots carry nothing new.
     const std::int64_t behind = (now_ns - due->next_ns) / due->period_ns;
     if (behind > 0) {
@@ -110,12 +114,10 @@ void OutputScheduler::advance(std::int64_t now_ns, const Solution& solution,
   }
 }
 
-std::int64_t OutputScheduler::next_slot_ns() const noexcept {
-  if (!started_) return std::numeric_limits<std::int64_t>::min();
-  std::int64_t next = std::numeric_limits<std::int64_t>::max();
+void OutputScheduler::update_next_slot() noexcept {
+  next_slot_ns_ = std::numeric_limits<std::int64_t>::max();
   for (const Scheduled& m : messages_)
-    next = std::min(next, m.next_ns);
-  return next;
+    next_slot_ns_ = std::min(next_slot_ns_, m.next_ns);
 }
 
 std::vector<OutputMessageCount> OutputScheduler::message_counts() const {

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -49,7 +50,7 @@ class OutputScheduler {
 
   // Earliest pending slot (for a live loop's timer); before the first advance() the minimum of int64:
   // that first call is due whatever its time.
-  [[nodiscard]] std::int64_t next_slot_ns() const noexcept;
+  [[nodiscard]] std::int64_t next_slot_ns() const noexcept { return next_slot_ns_; }
   // The identifiers this gateway transmits on: nothing else is ever sent.
   [[nodiscard]] std::vector<IdFilter> owned_ids() const;
   [[nodiscard]] const OutputCounters& counters() const noexcept { return counters_; }
@@ -72,6 +73,7 @@ class OutputScheduler {
     std::vector<std::optional<double>> values;  // scratch, one per signal
     std::uint64_t frames = 0;
   };
+  void update_next_slot() noexcept;
   void emit(Scheduled& m, std::int64_t slot_ns, const Solution& s, const OutputDiagnostics& d,
             const Sink& sink);
 
@@ -80,6 +82,8 @@ class OutputScheduler {
   std::vector<Scheduled> messages_;
   OutputCounters counters_;
   bool started_ = false;
+  // The earliest next_ns, kept by advance() (the pipeline asks on every frame).
+  std::int64_t next_slot_ns_ = std::numeric_limits<std::int64_t>::min();
 };
 
 }  // namespace navgw::gw
