@@ -43,6 +43,12 @@ target_compile_definitions(navgw_gateway PUBLIC BOOST_ASIO_NO_DEPRECATED)
 add_executable(navgw app/main.cpp)
 target_link_libraries(navgw PRIVATE navgw::gateway CLI11::CLI11 navgw::warnings)
 
+navgw_add_benchmark(gateway_replay_bench SOURCES bench/replay_bench.cpp LIBS navgw::gateway CLI11::CLI11)
+if(TARGET gateway_replay_bench)
+  target_compile_definitions(gateway_replay_bench
+                             PRIVATE NAVGW_BENCH_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/replay_bench.out")
+endif()
+
 if(NAVGW_BUILD_TESTS)
   navgw_add_gtest(gateway_tests
     SOURCES
