@@ -31,6 +31,8 @@ add_library(navgw_gateway
   src/log_tools.cpp
   src/cli_log.cpp
   src/evaluate.cpp
+  src/latency.cpp
+  src/cli_latency.cpp
 )
 add_library(navgw::gateway ALIAS navgw_gateway)
 target_include_directories(navgw_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -66,6 +68,7 @@ if(NAVGW_BUILD_TESTS)
       tests/cli_log_test.cpp
       tests/replay_files_test.cpp
       tests/solution_decoder_test.cpp
+      tests/latency_test.cpp
     LIBS navgw::gateway)
   # End-to-end tests of the command-line contracts run the real binary.
   add_dependencies(gateway_tests navgw)

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   navgw::gw::add_port_commands(app);
   navgw::gw::add_dbc_commands(app);
   navgw::gw::add_log_commands(app);
+  navgw::gw::add_log_latency_command(app);
   navgw::gw::add_ins_commands(app);
   navgw::gw::add_sim_commands(app);
   try {

@@ -30,6 +30,10 @@ void add_dbc_commands(CLI::App& app);
 // `navgw log`: candump log tools (encode-csv, merge); see log_tools.hpp.
 void add_log_commands(CLI::App& app);
 
+// `navgw log latency`: input-to-output latency from a bus capture; see latency.hpp. Adds to the `log`
+// subcommand: call after add_log_commands().
+void add_log_latency_command(CLI::App& app);
+
 // `navgw ins`: offline strapdown INS, IMU.csv + initial state -> NAV.csv; see ins_offline.hpp.
 void add_ins_commands(CLI::App& app);
 
