@@ -78,6 +78,10 @@ int run_daemon(Config config, const RunOptions& options) {
                     });
   }
 
+  // Set by stop(). A timer that expired before stop() cancelled it still runs its handler with success:
+  // the periodic handlers check this so that they do not re-arm, else io.run() would never return.
+  bool stopping = false;
+
   // Output slots are due on the receive clock; the steady timer only measures the wait until the next.
   boost::asio::steady_timer slot_timer(io);
   std::function<void()> schedule = [&] {
@@ -86,7 +90,7 @@ int run_daemon(Config config, const RunOptions& options) {
     if (next == std::numeric_limits<std::int64_t>::max() || next < now) next = now + 1'000'000;
     slot_timer.expires_after(std::chrono::nanoseconds(next - now));
     slot_timer.async_wait([&](const boost::system::error_code& ec) {
-      if (ec) return;
+      if (ec || stopping) return;
       std::uint64_t dropped = 0;
       for (const auto& p : ports)
         dropped += p->counters().tx_dropped;
@@ -103,7 +107,7 @@ int run_daemon(Config config, const RunOptions& options) {
     log_timer.expires_after(std::chrono::duration_cast<std::chrono::nanoseconds>(
         std::chrono::duration<double>(config.health.log_interval_s)));
     log_timer.async_wait([&](const boost::system::error_code& ec) {
-      if (ec) return;
+      if (ec || stopping) return;
       const std::string line = counters_line(pipeline, ports);
       spdlog::info("{}", line);
       sd_notifyf(0, "STATUS=%s", line.c_str());
@@ -119,7 +123,7 @@ int run_daemon(Config config, const RunOptions& options) {
   std::function<void()> watchdog_tick = [&] {
     watchdog_timer.expires_after(std::chrono::microseconds(watchdog_usec / 2));
     watchdog_timer.async_wait([&](const boost::system::error_code& ec) {
-      if (ec) return;
+      if (ec || stopping) return;
       sd_notify(0, "WATCHDOG=1");
       watchdog_tick();
     });
@@ -131,6 +135,8 @@ int run_daemon(Config config, const RunOptions& options) {
   boost::asio::signal_set signals(io, SIGINT, SIGTERM);
   boost::asio::steady_timer stop_timer(io);
   const auto stop = [&] {
+    if (stopping) return;
+    stopping = true;
     sd_notify(0, "STOPPING=1");
     slot_timer.cancel();
     log_timer.cancel();
