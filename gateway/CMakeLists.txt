@@ -32,6 +32,8 @@ add_library(navgw_gateway
   src/log_tools.cpp
   src/cli_log.cpp
   src/evaluate.cpp
+  src/latency.cpp
+  src/cli_latency.cpp
 )
 add_library(navgw::gateway ALIAS navgw_gateway)
 target_include_directories(navgw_gateway PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -43,6 +45,12 @@ target_compile_definitions(navgw_gateway PUBLIC BOOST_ASIO_NO_DEPRECATED)
 
 add_executable(navgw app/main.cpp)
 target_link_libraries(navgw PRIVATE navgw::gateway CLI11::CLI11 navgw::warnings)
+
+navgw_add_benchmark(gateway_replay_bench SOURCES bench/replay_bench.cpp LIBS navgw::gateway CLI11::CLI11)
+if(TARGET gateway_replay_bench)
+  target_compile_definitions(gateway_replay_bench
+                             PRIVATE NAVGW_BENCH_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/replay_bench.out")
+endif()
 
 if(NAVGW_BUILD_TESTS)
   navgw_add_gtest(gateway_tests
@@ -61,6 +69,7 @@ if(NAVGW_BUILD_TESTS)
       tests/cli_log_test.cpp
       tests/replay_files_test.cpp
       tests/solution_decoder_test.cpp
+      tests/latency_test.cpp
     LIBS navgw::gateway)
   # End-to-end tests of the command-line contracts run the real binary.
   add_dependencies(gateway_tests navgw)
