@@ -80,15 +80,20 @@ void expect_matches(const Solution& got, double slot_s, double odometer_period_s
   EXPECT_NEAR(got.distance_m, want.distance_m - 3.7 * since_odometer_s, 0.02);
 }
 
+// Every solution the decoder gives for `frames`, the last epoch's included.
+std::vector<Solution> decode(SolutionDecoder& decoder, const std::vector<can::Frame>& frames) {
+  std::vector<Solution> got;
+  for (const can::Frame& f : frames)
+    if (auto s = decoder.feed(f)) got.push_back(*s);
+  if (auto s = decoder.finish()) got.push_back(*s);
+  return got;
+}
+
 // GIVEN two seconds of classic output frames (100 Hz position, 10 Hz status), WHEN decoded, THEN there is
 // one solution per 10 ms slot, at its SOLUTION_TIME, equal to the published one within quantization.
 TEST(SolutionDecoder, ClassicFramesDecodeToThePublishedSolutions) {
-  const std::vector<can::Frame> frames = publish(kT0, 2.0, false);
   SolutionDecoder decoder(load_dbc_or_throw(kDbc));
-  std::vector<Solution> got;
-  for (const can::Frame& c : frames)
-    if (auto s = decoder.feed(c)) got.push_back(*s);
-  if (auto s = decoder.finish()) got.push_back(*s);
+  const std::vector<Solution> got = decode(decoder, publish(kT0, 2.0, false));
   ASSERT_GE(got.size(), 195U);
   EXPECT_EQ(decoder.counters().rejected_e2e, 0U);
   EXPECT_EQ(decoder.counters().other_id, 0U);
@@ -107,12 +112,8 @@ TEST(SolutionDecoder, ClassicFramesDecodeToThePublishedSolutions) {
 
 // GIVEN the CAN FD single frame, THEN the same.
 TEST(SolutionDecoder, FdSingleFrameDecodesToThePublishedSolutions) {
-  const std::vector<can::Frame> frames = publish(kT0, 1.0, true);
   SolutionDecoder decoder(load_dbc_or_throw(kDbc));
-  std::vector<Solution> got;
-  for (const can::Frame& c : frames)
-    if (auto s = decoder.feed(c)) got.push_back(*s);
-  if (auto s = decoder.finish()) got.push_back(*s);
+  const std::vector<Solution> got = decode(decoder, publish(kT0, 1.0, true));
   ASSERT_GE(got.size(), 95U);
   for (const Solution& s : got)
     expect_matches(s, s.t_s, 0.01);
