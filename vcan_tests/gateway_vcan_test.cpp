@@ -43,7 +43,6 @@ constexpr std::uint32_t kImuRates = 0x170;
 constexpr std::uint32_t kImuAccel = 0x171;
 constexpr std::uint32_t kNavStatus = 0x600;
 constexpr std::uint32_t kNavTime = 0x601;
-constexpr std::uint32_t kNavDiagnostics = 0x60F;
 
 // Where the example configuration starts (Munich, facing east): 3 s parked, then 60 m, a left turn,
 // 40 m, a stop. About 17 s of drive.
