@@ -1,7 +1,6 @@
 #include "navgw/gateway/dr_navigator.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -14,18 +13,8 @@ namespace navgw::gw {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kUsedHoldS = 3.0;         // a sensor counts as "used" for 3 s after its last use (SBG)
 constexpr double kWheelsAtRestMps = 0.01;  // every wheel slower than this: the vehicle stands
 constexpr double kStandardGravityMps2 = 9.80665;
-
-std::size_t bit_index(std::uint8_t bit) noexcept {
-  return static_cast<std::size_t>(std::countr_zero(static_cast<unsigned>(bit)));
-}
-
-double wrap_two_pi(double a) noexcept {
-  const double w = std::fmod(a, 2.0 * std::numbers::pi);
-  return w < 0 ? w + 2.0 * std::numbers::pi : w;
-}
 
 }  // namespace
 
@@ -52,10 +41,6 @@ void DeadReckoningNavigator::start(double t_s, const nav::Geodetic& position, do
   dr_.emplace(dc, init);
   t_start_s_ = t_s;
   last_distance_m_ = 0.0;
-}
-
-void DeadReckoningNavigator::mark_used(std::uint8_t sensor, double t_s) {
-  used_at_s_[bit_index(sensor)] = t_s;
 }
 
 double DeadReckoningNavigator::bias_sigma_radps() const noexcept {
@@ -95,7 +80,7 @@ void DeadReckoningNavigator::on_wheels(const WheelSample& sample) {
   odo_ = out;
   have_odo_ = out.usable();
   odo_t_s_ = sample.t_s;
-  if (have_odo_) mark_used(kSensorWheels, sample.t_s);
+  if (have_odo_) used_.mark(kSensorWheels, sample.t_s);
   events_ =
       static_cast<std::uint8_t>((events_ & ~kWheelSlip) | (out.trusted() || !out.usable() ? 0 : kWheelSlip));
   if (config_.rate_source == RateSource::kNone) step_dr(sample.t_s, std::nullopt, std::nullopt);
@@ -103,7 +88,7 @@ void DeadReckoningNavigator::on_wheels(const WheelSample& sample) {
 
 void DeadReckoningNavigator::on_imu(const nav::ImuSample& sample) {
   f_mps2_ = sample.f_ib_b_mps2;
-  mark_used(kSensorImu, sample.t_s);
+  used_.mark(kSensorImu, sample.t_s);
   rate_sample(sample.t_s, sample.omega_ib_b_radps, true);
 }
 
@@ -111,7 +96,7 @@ void DeadReckoningNavigator::on_esc(const EscSample& sample) {
   if (sample.accel_x_mps2) f_mps2_.x() = *sample.accel_x_mps2;
   if (sample.accel_y_mps2) f_mps2_.y() = *sample.accel_y_mps2;
   f_mps2_.z() = -kStandardGravityMps2;  // a level vehicle's vertical specific force: the ESC has no z axis
-  mark_used(kSensorEsc, sample.t_s);
+  used_.mark(kSensorEsc, sample.t_s);
   rate_sample(sample.t_s, nav::Vec3(0.0, 0.0, sample.yaw_rate_radps), false);
 }
 
@@ -220,12 +205,12 @@ void DeadReckoningNavigator::step_dr(double t_s, const std::optional<nav::Vec3>&
 
 void DeadReckoningNavigator::on_gear(double t_s, nav::Gear gear) {
   gear_ = gear;
-  mark_used(kSensorGear, t_s);
+  used_.mark(kSensorGear, t_s);
 }
 
 void DeadReckoningNavigator::on_steering(double t_s, double road_wheel_angle_rad) {
   steering_rad_ = road_wheel_angle_rad;
-  mark_used(kSensorSteering, t_s);
+  used_.mark(kSensorSteering, t_s);
 }
 
 void DeadReckoningNavigator::on_baro(double t_s, double pressure_pa) {
@@ -246,14 +231,14 @@ void DeadReckoningNavigator::on_baro(double t_s, double pressure_pa) {
   const nav::BaroHeight h = altimeter_.height(pressure_pa);
   if (!h.ok()) return;
   baro_height_m_ = h.mode == nav::BaroMode::kHeightChange ? origin_.h_m + h.height_m : h.height_m;
-  mark_used(kSensorBaro, t_s);
+  used_.mark(kSensorBaro, t_s);
 }
 
 void DeadReckoningNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
   mag_heading_rad_ = nav::magnetic_heading_rad(field_b, level_.roll_rad, level_.pitch_rad);
   if (config_.heading == nav::HeadingSource::kMagnetometer ||
       config_.heading == nav::HeadingSource::kGyroSmoothedMagnetic)
-    mark_used(kSensorMag, t_s);
+    used_.mark(kSensorMag, t_s);
 }
 
 void DeadReckoningNavigator::on_gnss(const GnssSample& sample) {
@@ -263,7 +248,7 @@ void DeadReckoningNavigator::on_gnss(const GnssSample& sample) {
     heading = std::atan2(sample.v_eb_n_mps->y(), sample.v_eb_n_mps->x());  // course over ground
   }
   start(sample.t_s, {sample.lat_rad, sample.lon_rad, sample.h_m.value_or(0.0)}, heading);
-  mark_used(kSensorGnss, sample.t_s);
+  used_.mark(kSensorGnss, sample.t_s);
 }
 
 void DeadReckoningNavigator::on_timeouts(double, std::uint8_t timed_out) {
@@ -274,10 +259,7 @@ void DeadReckoningNavigator::fill(double t_s, Solution& out) const {
   out.t_s = t_s;
   out.timed_out = timed_out_;
   out.events = events_;
-  out.used = 0;
-  for (std::size_t i = 0; i < used_at_s_.size(); ++i)
-    if (used_at_s_[i] > 0 && t_s - used_at_s_[i] <= kUsedHoldS)
-      out.used |= static_cast<std::uint8_t>(1U << i);
+  out.used = used_.recent(t_s);
   out.speed_mps = have_odo_ ? odo_.speed_mps : 0.0;
   out.rate_x_radps = omega_radps_.x();
   out.rate_y_radps = omega_radps_.y();

@@ -1,7 +1,6 @@
 #include "navgw/gateway/ins_navigator.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -13,18 +12,8 @@
 namespace navgw::gw {
 namespace {
 
-constexpr double kUsedHoldS = 3.0;              // a sensor counts as "used" for 3 s after its last use (SBG)
 constexpr double kWheelsAtRestS = 1.0;          // wheels silent this long before a standstill is declared
 constexpr double kAlignedTiltSigmaRad = 0.005;  // fine levelling done (0.3 deg)
-
-std::size_t bit_index(std::uint8_t bit) noexcept {
-  return static_cast<std::size_t>(std::countr_zero(static_cast<unsigned>(bit)));
-}
-
-double wrap_two_pi(double a) noexcept {
-  const double w = std::fmod(a, 2.0 * std::numbers::pi);
-  return w < 0 ? w + 2.0 * std::numbers::pi : w;
-}
 
 }  // namespace
 
@@ -33,10 +22,6 @@ InsNavigator::InsNavigator(const InsNavigatorConfig& config)
       ekf_(config.ekf),
       detector_(nav::StationaryDetectorConfig{}),
       odometer_(config.odometry) {}
-
-void InsNavigator::mark_used(std::uint8_t sensor, double t_s) {
-  used_at_s_[bit_index(sensor)] = t_s;
-}
 
 void InsNavigator::note(const nav::UpdateResult& r, std::uint8_t rejected_event) {
   events_ = static_cast<std::uint8_t>((events_ & ~rejected_event) | (r.rejected > 0 ? rejected_event : 0));
@@ -68,7 +53,7 @@ void InsNavigator::on_imu(const nav::ImuSample& sample) {
   if (last_imu_t_s_ >= 0 && !(sample.t_s > last_imu_t_s_)) return;
   const double t_prev = last_imu_t_s_ < 0 ? sample.t_s - 0.01 : last_imu_t_s_;
   last_imu_t_s_ = sample.t_s;
-  mark_used(kSensorImu, sample.t_s);
+  used_.mark(kSensorImu, sample.t_s);
   const nav::StationaryStatus st =
       detector_.update(sample, have_odo_ ? std::optional<double>(max_wheel_mps_) : std::nullopt);
   stationary_ = st.stationary && (!have_odo_ || sample.t_s - wheels_moving_at_s_ > kWheelsAtRestS);
@@ -89,7 +74,7 @@ void InsNavigator::on_imu(const nav::ImuSample& sample) {
 }
 
 void InsNavigator::on_esc(const EscSample& sample) {
-  mark_used(kSensorEsc, sample.t_s);
+  used_.mark(kSensorEsc, sample.t_s);
 }
 
 void InsNavigator::on_wheels(const WheelSample& sample) {
@@ -124,17 +109,17 @@ void InsNavigator::on_wheels(const WheelSample& sample) {
   if (!ekf_.initialized() || !have_odo_) return;
   const nav::UpdateResult r = ekf_.update_odometer(out.speed_mps, out.trusted());
   note(r, kOdometerRejected);
-  if (r.fused > 0) mark_used(kSensorWheels, sample.t_s);
+  if (r.fused > 0) used_.mark(kSensorWheels, sample.t_s);
 }
 
 void InsNavigator::on_gear(double t_s, nav::Gear gear) {
   gear_ = gear;
-  mark_used(kSensorGear, t_s);
+  used_.mark(kSensorGear, t_s);
 }
 
 void InsNavigator::on_steering(double t_s, double road_wheel_angle_rad) {
   steering_rad_ = road_wheel_angle_rad;
-  mark_used(kSensorSteering, t_s);
+  used_.mark(kSensorSteering, t_s);
 }
 
 void InsNavigator::on_baro(double t_s, double pressure_pa) {
@@ -145,7 +130,7 @@ void InsNavigator::on_baro(double t_s, double pressure_pa) {
   if (!ekf_.initialized()) return;
   const nav::UpdateResult r = ekf_.update_baro(h);
   note(r, kBaroRejected);
-  if (r.fused > 0) mark_used(kSensorBaro, t_s);
+  if (r.fused > 0) used_.mark(kSensorBaro, t_s);
 }
 
 void InsNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
@@ -159,7 +144,7 @@ void InsNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
   if (!config_.heading_from_magnetometer || !ekf_.initialized()) return;
   const nav::UpdateResult r = ekf_.update_mag_heading(*mag_heading_rad_);
   note(r, kMagRejected);
-  if (r.fused > 0) mark_used(kSensorMag, t_s);
+  if (r.fused > 0) used_.mark(kSensorMag, t_s);
 }
 
 void InsNavigator::on_gnss(const GnssSample& sample) {
@@ -180,7 +165,7 @@ void InsNavigator::on_gnss(const GnssSample& sample) {
   }
   events_ = static_cast<std::uint8_t>((events_ & ~kGnssRejected) | (rejected ? kGnssRejected : 0));
   if (used) {
-    mark_used(kSensorGnss, sample.t_s);
+    used_.mark(kSensorGnss, sample.t_s);
     last_gnss_t_s_ = sample.t_s;
   }
 }
@@ -193,10 +178,7 @@ void InsNavigator::fill(double t_s, Solution& out) const {
   out.t_s = t_s;
   out.timed_out = timed_out_;
   out.events = events_;
-  out.used = 0;
-  for (std::size_t i = 0; i < used_at_s_.size(); ++i)
-    if (used_at_s_[i] > 0 && t_s - used_at_s_[i] <= kUsedHoldS)
-      out.used |= static_cast<std::uint8_t>(1U << i);
+  out.used = used_.recent(t_s);
   out.speed_mps = have_odo_ ? odo_.speed_mps * (1.0 + ekf_.state().odo_scale_error) : 0.0;
   out.distance_m = distance_m_ * (1.0 + ekf_.state().odo_scale_error);
 

@@ -68,7 +68,6 @@ class DeadReckoningNavigator final : public Navigator {
   void rate_sample(double t_s, const nav::Vec3& omega_radps, bool full_triad);
   void step_dr(double t_s, const std::optional<nav::Vec3>& omega_nb, std::optional<double> yaw_rate);
   void update_standstill(double t_s, bool stationary, const nav::Vec3& omega_radps);
-  void mark_used(std::uint8_t sensor, double t_s);
   [[nodiscard]] double bias_sigma_radps() const noexcept;
 
   DrNavigatorConfig config_;
@@ -109,7 +108,7 @@ class DeadReckoningNavigator final : public Navigator {
   double distance_abs_m_ = 0.0;
   double last_distance_m_ = 0.0;
 
-  std::array<double, 8> used_at_s_{};  // per SensorBit position: last time the sensor contributed
+  SensorUse used_;
   std::uint8_t timed_out_ = 0;
   std::uint8_t events_ = 0;
 };

@@ -56,7 +56,6 @@ class InsNavigator final : public Navigator {
 
  private:
   void initialize(double t_s, const nav::StationaryStatus& rest);
-  void mark_used(std::uint8_t sensor, double t_s);
   void note(const nav::UpdateResult& r, std::uint8_t rejected_event);
 
   InsNavigatorConfig config_;
@@ -79,7 +78,7 @@ class InsNavigator final : public Navigator {
   double start_t_s_ = 0.0;
   double distance_m_ = 0.0;
   double last_wheel_t_s_ = -1.0;
-  std::array<double, 8> used_at_s_{};
+  SensorUse used_;
   std::uint8_t timed_out_ = 0;
   std::uint8_t events_ = 0;
 };

@@ -5,8 +5,12 @@
 // fusion plugs in here too.
 #pragma once
 
+#include <array>
+#include <bit>
+#include <cmath>
 #include <cstdint>
 #include <memory>
+#include <numbers>
 #include <optional>
 
 #include "navgw/gateway/config.hpp"
@@ -60,6 +64,33 @@ class Navigator {
   // The solution as of the latest measurement; `t_s` is the time it is reported for.
   virtual void fill(double t_s, Solution& out) const = 0;
 };
+
+// A sensor counts as used for kUsedHoldS after its last contribution (SBG's convention for "used" bits).
+inline constexpr double kUsedHoldS = 3.0;
+
+// The USED bits of the status frame: when each sensor (SensorBit) last contributed.
+class SensorUse {
+ public:
+  void mark(std::uint8_t sensor_bit, double t_s) noexcept {
+    used_at_s_[static_cast<std::size_t>(std::countr_zero(static_cast<unsigned>(sensor_bit)))] = t_s;
+  }
+  // The SensorBits of the sensors that contributed within kUsedHoldS before t_s.
+  [[nodiscard]] std::uint8_t recent(double t_s) const noexcept {
+    std::uint8_t bits = 0;
+    for (std::size_t i = 0; i < used_at_s_.size(); ++i)
+      if (used_at_s_[i] > 0 && t_s - used_at_s_[i] <= kUsedHoldS) bits |= static_cast<std::uint8_t>(1U << i);
+    return bits;
+  }
+
+ private:
+  std::array<double, 8> used_at_s_{};  // per SensorBit position
+};
+
+// A heading in [0, 2 pi), as the output publishes it.
+[[nodiscard]] inline double wrap_two_pi(double a) noexcept {
+  const double w = std::fmod(a, 2.0 * std::numbers::pi);
+  return w < 0 ? w + 2.0 * std::numbers::pi : w;
+}
 
 // The wheel odometer a configuration describes ([vehicle], [inputs.wheels]) and the factor from the wheel
 // signal's unit to the odometer's input unit (m/s, or rad/s for angular speeds).
