@@ -13,6 +13,7 @@ add_library(navgw_gateway
   src/navigator.cpp
   src/dr_navigator.cpp
   src/ins_navigator.cpp
+  src/planar_navigator.cpp
   src/output.cpp
   src/output_quantities.cpp
   src/solution_decoder.cpp
@@ -59,6 +60,7 @@ if(NAVGW_BUILD_TESTS)
       tests/cli_sim_test.cpp
       tests/fake_port_test.cpp
       tests/ins_navigator_test.cpp
+      tests/planar_navigator_test.cpp
       tests/cli_dbc_test.cpp
       tests/config_test.cpp
       tests/pipeline_test.cpp

@@ -7,6 +7,7 @@ add_library(nav
   src/ekf_update.cpp
   src/ins.cpp
   src/kinematics.cpp
+  src/planar_ekf.cpp
   src/planar_ins.cpp
   src/rotation.cpp
   src/alignment.cpp
@@ -35,6 +36,7 @@ if(NAVGW_BUILD_TESTS)
       tests/groves_profile.cpp
       tests/ins_test.cpp
       tests/kinematics_test.cpp
+      tests/planar_ekf_test.cpp
       tests/planar_ins_test.cpp
       tests/profile_test.cpp
       tests/rotation_test.cpp

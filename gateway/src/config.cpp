@@ -402,6 +402,12 @@ void read_inputs(Table& top, Config& c) {
     g.vel_d = t->opt_signal("vel_d");
     g.fix = t->opt_signal("fix");
     if (g.fix) g.min_fix = t->req_number("min_fix");
+    g.position_sigma_m = t->opt_positive("position_sigma_m", g.position_sigma_m);
+    g.height_sigma_m = t->opt_positive("height_sigma_m", g.height_sigma_m);
+    g.velocity_sigma_mps = t->opt_positive("velocity_sigma_mps", g.velocity_sigma_mps);
+    g.delay_s = t->opt_number("delay_s", 0.0);
+    if (g.delay_s < 0.0 || g.delay_s > 1.0) t->fail(*t->get("delay_s"), "delay_s", "must be within [0, 1] s");
+    if (t->has("stop_after_s")) g.stop_after_s = t->req_positive("stop_after_s");
     t->finish();
     c.gnss = std::move(g);
   }
@@ -431,11 +437,12 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
   if (auto t = top.sub("navigation")) {
     c.navigation.mode = t->opt_choice<std::string>("mode", "dead_reckoning",
                                                    {{"dead_reckoning", "dead_reckoning"}, {"ins", "ins"}});
-    c.navigation.imu_grade = t->opt_choice<std::string>("imu_grade", "industrial",
+    c.navigation.imu_grade = t->opt_choice<std::string>("imu_grade", "",
                                                         {{"consumer", "consumer"},
                                                          {"industrial", "industrial"},
                                                          {"tactical", "tactical"},
-                                                         {"navigation", "navigation"}});
+                                                         {"navigation", "navigation"},
+                                                         {"esc", "esc"}});
     c.navigation.heading = t->opt_choice("heading", HeadingSourceConfig::kGyro,
                                          {{"gyro", HeadingSourceConfig::kGyro},
                                           {"odometry", HeadingSourceConfig::kOdometry},
@@ -463,7 +470,11 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
       if (std::abs(c.init.longitude_deg) > 180) t->fail(lon, "longitude_deg", "must be within [-180, 180]");
       c.init.height_m = t->req_number("height_m");
     }
-    if (need_pose || t->has("heading_deg")) c.init.heading_deg = t->req_number("heading_deg");
+    if (need_pose || t->has("heading_deg")) {
+      c.init.heading_deg = t->req_number("heading_deg");
+    } else {
+      c.init.heading_configured = false;
+    }
     if (t->has("state_file")) c.init.state_file = t->path_value("state_file");
     if (c.init.source == InitSource::kStored && !c.init.state_file)
       t->fail_here("source = \"stored\" needs a state_file");
@@ -527,12 +538,14 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
   }
   top.finish();
 
+  // The filter's noise model: an industrial MEMS for a six-axis IMU, an ESC cluster otherwise.
+  if (c.navigation.imu_grade.empty()) c.navigation.imu_grade = c.imu ? "industrial" : "esc";
   // What the navigators cannot do without.
   if (!c.wheels) top.fail_here("[inputs.wheels] is required (both navigation modes use the odometer)");
-  if (c.navigation.mode == "ins" && !c.imu)
+  if (c.navigation.mode == "ins" && !c.imu && !c.esc)
     top.fail_here(
-        "navigation.mode = \"ins\" needs a six-axis [inputs.imu] (an ESC cluster is not enough "
-        "for the strapdown mechanization; use \"dead_reckoning\")");
+        "navigation.mode = \"ins\" needs a six-axis [inputs.imu] (the strapdown filter) or an "
+        "[inputs.esc] yaw rate (the planar filter)");
   if (!c.imu && !c.esc && c.navigation.heading == HeadingSourceConfig::kGyro)
     top.fail_here("heading = \"gyro\" needs [inputs.imu] or [inputs.esc]");
   if (!c.mag && (c.navigation.heading == HeadingSourceConfig::kMagnetometer ||

@@ -14,6 +14,10 @@ namespace {
 
 constexpr double kWheelsAtRestS = 1.0;          // wheels silent this long before a standstill is declared
 constexpr double kAlignedTiltSigmaRad = 0.005;  // fine levelling done (0.3 deg)
+// In-motion start: the specific force includes the vehicle's acceleration (up to ~3 m/s^2 in traffic,
+// i.e. ~0.3 rad of apparent tilt, but typically < 0.5 m/s^2 on a cruise), so the levelling is coarse.
+constexpr double kInMotionLevelSigmaRad = 0.05;
+constexpr double kInMotionMaxFixAgeS = 0.5;  // the GNSS velocity must describe the current motion
 
 }  // namespace
 
@@ -49,6 +53,25 @@ void InsNavigator::initialize(double t_s, const nav::StationaryStatus& rest) {
   start_t_s_ = t_s;
 }
 
+void InsNavigator::initialize_in_motion(double t_s) {
+  // Groves (2013) §14.4.1: in motion the heading comes from the GNSS course (a car does not slip
+  // sideways), the velocity from GNSS, the levelling from the current specific force with a wide sigma;
+  // the filter's GNSS updates complete the alignment.
+  const nav::Vec3& v = *fix_velocity_;
+  const nav::LevelAttitude level = nav::level_from_specific_force(ekf_.f_ib_b_mps2());
+  nav::EkfInitialState init;
+  init.nav.t_s = t_s;
+  init.nav.pos = config_.initial_position.value_or(*fix_);
+  init.nav.v_eb_n_mps = v;
+  init.nav.C_b_n = nav::dcm_from_euler({level.roll_rad, level.pitch_rad, std::atan2(v.y(), v.x())});
+  init.sigma_level_rad = kInMotionLevelSigmaRad;
+  init.sigma_heading_rad = fix_velocity_sigma_mps_ / std::hypot(v.x(), v.y());
+  if (baro_height_m_) init.baro_bias_m = *baro_height_m_ - init.nav.pos.h_m;
+  ekf_.initialize(init);
+  start_t_s_ = t_s;
+  moved_ = true;
+}
+
 void InsNavigator::on_imu(const nav::ImuSample& sample) {
   if (last_imu_t_s_ >= 0 && !(sample.t_s > last_imu_t_s_)) return;
   const double t_prev = last_imu_t_s_ < 0 ? sample.t_s - 0.01 : last_imu_t_s_;
@@ -59,7 +82,12 @@ void InsNavigator::on_imu(const nav::ImuSample& sample) {
   stationary_ = st.stationary && (!have_odo_ || sample.t_s - wheels_moving_at_s_ > kWheelsAtRestS);
   if (!ekf_.initialized()) {
     (void)ekf_.predict(nav::to_increment(sample, t_prev));  // only keeps the latest rates for fill()
-    if (stationary_ && (config_.initial_position || fix_)) initialize(sample.t_s, st);
+    if (stationary_ && (config_.initial_position || fix_)) {
+      initialize(sample.t_s, st);
+    } else if (!stationary_ && fix_velocity_ && sample.t_s - fix_t_s_ <= kInMotionMaxFixAgeS &&
+               std::hypot(fix_velocity_->x(), fix_velocity_->y()) >= config_.min_course_speed_mps) {
+      initialize_in_motion(sample.t_s);
+    }
     return;
   }
   (void)ekf_.predict(nav::to_increment(sample, t_prev));
@@ -148,18 +176,30 @@ void InsNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
 }
 
 void InsNavigator::on_gnss(const GnssSample& sample) {
-  const nav::Geodetic pos{sample.lat_rad, sample.lon_rad,
-                          sample.h_m.value_or(fix_ ? fix_->h_m : ekf_.state().nav.pos.h_m)};
+  nav::Geodetic pos{sample.lat_rad, sample.lon_rad,
+                    sample.h_m.value_or(fix_ ? fix_->h_m : ekf_.state().nav.pos.h_m)};
+  if (ekf_.initialized() && sample.age_s > 0.0) {
+    // Time alignment of a late fix: the antenna has moved on by v * age since (first order in the age;
+    // the receiver latency is ~0.1 s, over which the velocity is constant to centimetres).
+    const nav::Vec3& v = ekf_.state().nav.v_eb_n_mps;
+    const nav::RadiiOfCurvature radii = nav::radii_of_curvature(pos.lat_rad);
+    pos.lat_rad += v.x() * sample.age_s / (radii.R_N_m + pos.h_m);
+    pos.lon_rad += v.y() * sample.age_s / ((radii.R_E_m + pos.h_m) * std::cos(pos.lat_rad));
+    pos.h_m -= v.z() * sample.age_s;
+  }
   fix_ = pos;
+  fix_t_s_ = sample.t_s;
+  fix_velocity_ = sample.v_eb_n_mps;
+  fix_velocity_sigma_mps_ = sample.sigma_velocity_mps;
   if (!ekf_.initialized()) return;
-  const double sh = config_.gnss_horizontal_sigma_m;
+  const double sh = sample.sigma_horizontal_m;
   // Without a height the vertical component carries no information: a large sigma keeps it harmless.
-  const double sv = sample.h_m ? config_.gnss_vertical_sigma_m : 1e4;
+  const double sv = sample.h_m ? sample.sigma_vertical_m : 1e4;
   nav::UpdateResult r = ekf_.update_gnss_position(pos, nav::Vec3(sh, sh, sv));
   bool rejected = r.rejected > 0;
   bool used = r.fused > 0;
   if (sample.v_eb_n_mps) {
-    r = ekf_.update_gnss_velocity(*sample.v_eb_n_mps, nav::Vec3::Constant(config_.gnss_velocity_sigma_mps));
+    r = ekf_.update_gnss_velocity(*sample.v_eb_n_mps, nav::Vec3::Constant(sample.sigma_velocity_mps));
     rejected = rejected || r.rejected > 0;
     used = used || r.fused > 0;
   }

@@ -5,6 +5,7 @@
 
 #include "navgw/gateway/dr_navigator.hpp"
 #include "navgw/gateway/ins_navigator.hpp"
+#include "navgw/gateway/planar_navigator.hpp"
 #include "navgw/nav/sensor_sim.hpp"
 
 namespace navgw::gw {
@@ -30,6 +31,28 @@ InsNavigatorConfig ins_config_from(const Config& c) {
         nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
   }
   n.initial_heading_rad = c.init.heading_deg * kDeg;
+  n.heading_from_magnetometer = c.mag && (c.navigation.heading == HeadingSourceConfig::kMagnetometer ||
+                                          c.navigation.heading == HeadingSourceConfig::kGyroMagnetometer);
+  if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
+  n.has_baro = c.baro.has_value();
+  return n;
+}
+
+PlanarNavigatorConfig planar_config_from(const Config& c) {
+  PlanarNavigatorConfig n;
+  const OdometerFromConfig odometer = odometer_from(c);
+  n.odometry = odometer.odometry;
+  n.speed_scale = odometer.speed_scale;
+  n.ekf.max_horizontal_sigma_m = c.navigation.max_position_sigma_m;
+  // config.cpp accepts only the grade names parse_imu_grade knows.
+  const nav::ImuSensorConfig imu = nav::imu_grade_config(*nav::parse_imu_grade(c.navigation.imu_grade));
+  n.ekf.process = nav::planar_process_noise_from_imu(imu);
+  n.ekf.initial = nav::planar_initial_sigma_from_imu(imu);
+  if (c.init.source != InitSource::kGnss) {
+    n.initial_position =
+        nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
+  }
+  if (c.init.heading_configured) n.initial_heading_rad = c.init.heading_deg * kDeg;
   n.heading_from_magnetometer = c.mag && (c.navigation.heading == HeadingSourceConfig::kMagnetometer ||
                                           c.navigation.heading == HeadingSourceConfig::kGyroMagnetometer);
   if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
@@ -83,7 +106,11 @@ OdometerFromConfig odometer_from(const Config& c) {
 }
 
 std::unique_ptr<Navigator> make_navigator(const Config& config) {
-  if (config.navigation.mode == "ins") return std::make_unique<InsNavigator>(ins_config_from(config));
+  if (config.navigation.mode == "ins") {
+    // The strapdown filter on a six-axis IMU; the planar filter on an ESC cluster's yaw rate.
+    if (config.imu) return std::make_unique<InsNavigator>(ins_config_from(config));
+    return std::make_unique<PlanarNavigator>(planar_config_from(config));
+  }
   return std::make_unique<DeadReckoningNavigator>(dr_config_from(config));
 }
 

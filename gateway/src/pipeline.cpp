@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "navgw/can/dbc_parser.hpp"
 #include "navgw/can/e2e_dbc.hpp"
@@ -132,6 +133,7 @@ struct Pipeline::Impl {
   nav::Mat3 soft_iron = nav::Mat3::Identity();
   nav::Vec3 hard_iron = nav::Vec3::Zero();
   std::vector<std::int64_t> gear_reverse, gear_park, gear_neutral;
+  std::optional<double> first_gnss_t_s;  // for inputs.gnss.stop_after_s
 
   std::size_t bus_index(const std::string& name) const {
     for (std::size_t i = 0; i < buses.size(); ++i)
@@ -606,8 +608,14 @@ void Pipeline::process(std::size_t bus_index, const can::TimedFrame& tf) {
         break;
       case GroupKind::kGnss: {
         if (g.present[6] && g.value[6] < c.gnss->min_fix) break;
+        if (!im.first_gnss_t_s) im.first_gnss_t_s = t_s;
+        if (c.gnss->stop_after_s && t_s - *im.first_gnss_t_s > *c.gnss->stop_after_s) break;
         GnssSample s;
         s.t_s = t_s;
+        s.age_s = c.gnss->delay_s;
+        s.sigma_horizontal_m = c.gnss->position_sigma_m;
+        s.sigma_vertical_m = c.gnss->height_sigma_m;
+        s.sigma_velocity_mps = c.gnss->velocity_sigma_mps;
         s.lat_rad = g.value[0] * kDeg;
         s.lon_rad = g.value[1] * kDeg;
         if (g.present[2]) s.h_m = g.value[2];

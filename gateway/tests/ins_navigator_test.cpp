@@ -48,7 +48,6 @@ TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
   config.initial_heading_rad = spec.start.heading_rad + 0.01;
   config.initial_heading_sigma_rad = 0.03;
   config.has_baro = true;
-  config.gnss_horizontal_sigma_m = 8.0;  // the simulated GNSS error is correlated over 30 s
   InsNavigator navigator(config);
 
   Solution before;
@@ -70,7 +69,9 @@ TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
     }
     if (e.has(nav::SimStream::kBaro)) navigator.on_baro(e.t_s, e.baro.pressure_pa);
     if (e.has(nav::SimStream::kGnss) && e.gnss.fix) {
-      navigator.on_gnss({e.t_s, e.gnss.pos.lat_rad, e.gnss.pos.lon_rad, e.gnss.pos.h_m, e.gnss.v_eb_n_mps});
+      GnssSample g{e.t_s, e.gnss.pos.lat_rad, e.gnss.pos.lon_rad, e.gnss.pos.h_m, e.gnss.v_eb_n_mps};
+      g.sigma_horizontal_m = 8.0;  // the simulated GNSS error is correlated over 30 s
+      navigator.on_gnss(g);
     }
     if (e.has(nav::SimStream::kTruth)) truth = e.truth;
     if (std::abs(e.t_s - 25.0) < 1e-9) navigator.fill(e.t_s, at_rest);
@@ -169,22 +170,34 @@ TEST(InsMode, ReplayOfASimulatedDriveWithGnssNavigatesOnTheFilter) {
   EXPECT_LT(r.truth->heading_deg.rms, 2.0);
 }
 
-// GIVEN navigation.mode = "ins" with only an ESC cluster, THEN the configuration is refused with the reason.
-TEST(InsMode, NeedsASixAxisImu) {
+// GIVEN navigation.mode = "ins" with neither a six-axis IMU nor an ESC yaw rate (heading from odometry),
+// THEN the configuration is refused with the reason.
+TEST(InsMode, NeedsAnImuOrAnEscYawRate) {
   std::ifstream in(std::string(NAVGW_SOURCE_DIR) + "/gateway/config/rav4.toml");
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
-  text.replace(text.find("mode = \"dead_reckoning\""), std::string("mode = \"dead_reckoning\"").size(),
-               "mode = \"ins\"");
-  const std::string probe = std::string(NAVGW_TEST_OUTPUT_DIR) + "/ins_esc.toml";
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const std::size_t p = text.find(from);
+    ASSERT_NE(p, std::string::npos) << from;
+    text.replace(p, from.size(), to);
+  };
+  replace("mode = \"dead_reckoning\"", "mode = \"ins\"");
+  replace("heading = \"gyro\"", "heading = \"odometry\"");
+  const std::size_t esc = text.find("[inputs.esc]");
+  ASSERT_NE(esc, std::string::npos);
+  text.erase(esc, text.find("[output]") - esc);
+  const std::string probe = std::string(NAVGW_TEST_OUTPUT_DIR) + "/ins_no_rate.toml";
   std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);
   std::ofstream(probe) << text;
   try {
     (void)load_config(probe);
     ADD_FAILURE() << "accepted";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("needs a six-axis [inputs.imu]"), std::string::npos) << e.what();
+    EXPECT_NE(
+        std::string(e.what()).find("needs a six-axis [inputs.imu] (the strapdown filter) or an [inputs.esc]"),
+        std::string::npos)
+        << e.what();
   }
 }
 

@@ -2,7 +2,6 @@
 // integrity flags.
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "navgw/nav/ekf.hpp"
 
@@ -46,78 +45,14 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   condition_covariance();
 }
 
-bool Ekf::fuse_scalar(double innovation, const EkfRow& H, double variance, double gate_sigma,
-                      double& ratio) noexcept {
-  const EkfVector PHt = P_ * H.transpose();
-  const double S = H.dot(PHt) + variance;
-  // The innovation against the errors already estimated in this epoch (sequential processing).
-  const double y = innovation - H.dot(dx_);
-  if (!(S > 0.0) || !std::isfinite(y)) {
-    ratio = std::numeric_limits<double>::infinity();
-    return false;
-  }
-  ratio = std::abs(y) / (std::sqrt(S) * gate_sigma);
-  if (ratio > 1.0) return false;
-  const EkfVector K = PHt / S;
-  dx_ += K * y;
-  // Joseph form, P+ = (I - K H) P (I - K H)^T + K R K^T, as two rank-one updates:
-  // B = (I - K H) P = P - K (P H^T)^T, then P+ = B - (B H^T) K^T + R K K^T. Valid for any gain.
-  EkfMatrix B = P_;
-  B.noalias() -= K * PHt.transpose();
-  const EkfVector BHt = B * H.transpose();
-  P_ = B;
-  P_.noalias() -= BHt * K.transpose();
-  P_.noalias() += variance * (K * K.transpose());
-  return true;
-}
-
-void Ekf::reset_states(const EkfRow& H, int state, double innovation, double variance) noexcept {
-  // The observed state takes the measured value: the error estimate absorbs the whole innovation, and its
-  // uncertainty becomes the measurement's, uncorrelated with the rest.
-  const double y = innovation - H.dot(dx_);
-  const double h = H(state);
-  dx_(state) += y / h;
-  P_.row(state).setZero();
-  P_.col(state).setZero();
-  P_(state, state) = variance / (h * h);
-}
-
 template <int M>
 UpdateResult Ekf::fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& innovation,
                        const EkfJacobian<M>& H, const Eigen::Matrix<double, M, 1>& variance,
                        int reset_state) noexcept {
-  UpdateResult result;
-  if (!initialized_) return result;
-  SensorHealth& health = health_[sensor_index(sensor)];
-  const SensorGate& gate = config_.gates[sensor_index(sensor)];
-  std::array<bool, static_cast<std::size_t>(M)> rejected{};
-  double max_ratio = 0.0;
-  for (int i = 0; i < M; ++i) {
-    double ratio = 0.0;
-    const auto ui = static_cast<std::size_t>(i);
-    if (fuse_scalar(innovation(i), H.row(i), variance(i), gate.gate_sigma, ratio)) {
-      ++result.fused;
-      ++health.accepted;
-    } else {
-      rejected[ui] = true;
-      ++result.rejected;
-      ++health.rejected;
-    }
-    max_ratio = std::max(max_ratio, ratio);
-  }
-  health.last_test_ratio = max_ratio;
-  health.last_rejected = result.rejected > 0;
-  health.consecutive_rejects = result.rejected > 0 ? health.consecutive_rejects + 1 : 0;
-  if (result.rejected > 0 && reset_state >= 0 && gate.reset_after_rejects > 0 &&
-      health.consecutive_rejects >= gate.reset_after_rejects) {
-    for (int i = 0; i < M; ++i) {
-      if (rejected[static_cast<std::size_t>(i)])
-        reset_states(H.row(i), reset_state + i, innovation(i), variance(i));
-    }
-    health.consecutive_rejects = 0;
-    ++health.resets;
-    result.reset = true;
-  }
+  if (!initialized_) return {};
+  const UpdateResult result =
+      kalman::fuse<kStateCount, M>(P_, dx_, health_[sensor_index(sensor)],
+                                   config_.gates[sensor_index(sensor)], innovation, H, variance, reset_state);
   apply_feedback();
   return result;
 }
@@ -131,23 +66,8 @@ void Ekf::apply_feedback() noexcept {
 }
 
 void Ekf::condition_covariance() noexcept {
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
-  for (int i = 0; i < kStateCount; ++i) {
-    const double d = P_(i, i);
-    if (!(d > 0.0)) non_positive_variance_ = true;
-    const double floor2 = config_.sigma_floor(i) * config_.sigma_floor(i);
-    const double ceiling2 = config_.sigma_ceiling(i) * config_.sigma_ceiling(i);
-    if (!(d >= floor2)) {
-      // Adding to the diagonal keeps P positive semi-definite (also repairs a non-positive variance).
-      P_(i, i) = floor2;
-    } else if (d > ceiling2) {
-      // Scaling row and column i by k = sqrt(ceiling^2 / d) is a congruence: P stays positive semi-definite.
-      const double k = std::sqrt(ceiling2 / d);
-      P_.row(i) *= k;
-      P_.col(i) *= k;
-      ceiling_hit_ = true;
-    }
-  }
+  kalman::condition<kStateCount>(P_, config_.sigma_floor, config_.sigma_ceiling, non_positive_variance_,
+                                 ceiling_hit_);
 }
 
 double Ekf::horizontal_sigma_m() const noexcept {

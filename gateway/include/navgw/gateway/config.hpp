@@ -118,14 +118,20 @@ struct GnssConfig {
   std::optional<SignalRef> vel_n, vel_e, vel_d;
   std::optional<SignalRef> fix;
   double min_fix = 0.0;
+  double position_sigma_m = 2.0;    // 1 sigma per horizontal axis
+  double height_sigma_m = 4.0;      // 1 sigma
+  double velocity_sigma_mps = 0.2;  // 1 sigma per axis
+  double delay_s = 0.0;  // the receiver's latency: a fix describes the time of its frame minus this
+  std::optional<double> stop_after_s;  // GNSS is ignored from this long after the first fix on
 };
 
 enum class HeadingSourceConfig : std::uint8_t { kGyro, kOdometry, kMagnetometer, kGyroMagnetometer };
 enum class InitSource : std::uint8_t { kConfig, kGnss, kStored };
 
 struct NavigationConfig {
-  std::string mode = "dead_reckoning";   // dead_reckoning | ins (the Kalman filter; needs [inputs.imu])
-  std::string imu_grade = "industrial";  // ins: the process noise of this IMU grade (nav sensor_sim.hpp)
+  std::string mode = "dead_reckoning";   // dead_reckoning | ins (the Kalman filter: six-axis IMU or ESC)
+  std::string imu_grade = "industrial";  // ins: the process noise of this IMU grade (nav sensor_sim.hpp);
+                                         // default industrial with [inputs.imu], esc without
   HeadingSourceConfig heading = HeadingSourceConfig::kGyro;
   bool standstill_bias = true;         // learn the gyro bias at rest
   bool odometry_bias = false;          // observe the gyro bias against differential odometry while driving
@@ -138,6 +144,7 @@ struct InitConfig {
   double longitude_deg = 0.0;
   double height_m = 0.0;
   double heading_deg = 0.0;
+  bool heading_configured = true;  // false: source = "gnss" without heading_deg (heading from the sensors)
   std::optional<std::filesystem::path> state_file;
 };
 

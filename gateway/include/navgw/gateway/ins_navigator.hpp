@@ -7,9 +7,10 @@
 // Life cycle: the filter starts at the first standstill (stationary detector and wheels agree) once a
 // position is known (configured, or the latest GNSS fix): coarse levelling from the mean specific force,
 // heading from the magnetometer when configured, else from the configuration; fine alignment follows in
-// the filter (ZUPT/ZARU at rest, GNSS velocity when driving). Mode: kInitialising before that, kAligning
-// while at rest before the first motion, kNavigating with GNSS used in the last 3 s, kDeadReckoning
-// otherwise, kInvalid on a numerical fault or an IMU timeout.
+// the filter (ZUPT/ZARU at rest, GNSS velocity when driving). A vehicle that is already moving starts from
+// a GNSS fix with velocity instead: heading from the GNSS course, level from the specific force. Mode:
+// kInitialising before that, kAligning while at rest before the first motion, kNavigating with GNSS used in
+// the last 3 s, kDeadReckoning otherwise, kInvalid on a numerical fault or an IMU timeout.
 #pragma once
 
 #include <array>
@@ -32,9 +33,7 @@ struct InsNavigatorConfig {
   bool heading_from_magnetometer = false;  // coarse heading and updates from the magnetometer
   double declination_rad = 0.0;
   bool has_baro = false;
-  double gnss_horizontal_sigma_m = 2.0;  // per axis, for fixes without an accuracy signal
-  double gnss_vertical_sigma_m = 4.0;
-  double gnss_velocity_sigma_mps = 0.1;
+  double min_course_speed_mps = 3.0;  // in-motion start: GNSS course as the heading above this speed
 };
 
 class InsNavigator final : public Navigator {
@@ -56,6 +55,7 @@ class InsNavigator final : public Navigator {
 
  private:
   void initialize(double t_s, const nav::StationaryStatus& rest);
+  void initialize_in_motion(double t_s);
   void note(const nav::UpdateResult& r, std::uint8_t rejected_event);
 
   InsNavigatorConfig config_;
@@ -72,6 +72,9 @@ class InsNavigator final : public Navigator {
   bool stationary_ = false;
   bool moved_ = false;
   std::optional<nav::Geodetic> fix_;
+  double fix_t_s_ = -1e9;
+  std::optional<nav::Vec3> fix_velocity_;
+  double fix_velocity_sigma_mps_ = 0.0;
   double last_gnss_t_s_ = -1e9;
   std::optional<double> baro_height_m_;
   std::optional<double> mag_heading_rad_;

@@ -41,6 +41,11 @@ struct GnssSample {
   double lon_rad = 0.0;
   std::optional<double> h_m;
   std::optional<nav::Vec3> v_eb_n_mps;
+  double age_s = 0.0;  // age of the fix at t_s: the receiver's latency (inputs.gnss.delay_s)
+  // 1 sigma accuracies (inputs.gnss.position_sigma_m, height_sigma_m, velocity_sigma_mps)
+  double sigma_horizontal_m = 2.0;  // per horizontal axis
+  double sigma_vertical_m = 4.0;
+  double sigma_velocity_mps = 0.2;  // per axis
 };
 
 class Navigator {

@@ -41,6 +41,7 @@
 #include <string_view>
 
 #include "navgw/nav/ins.hpp"
+#include "navgw/nav/kalman.hpp"
 #include "navgw/nav/rotation.hpp"
 #include "navgw/nav/sensor_sim.hpp"
 #include "navgw/nav/types.hpp"
@@ -138,11 +139,6 @@ constexpr std::size_t sensor_index(EkfSensor s) noexcept {
   return static_cast<std::size_t>(s);
 }
 [[nodiscard]] std::string_view ekf_sensor_name(EkfSensor s) noexcept;
-
-struct SensorGate {
-  double gate_sigma = 5.0;                // reject when |y| / sqrt(S) exceeds this
-  std::uint32_t reset_after_rejects = 0;  // consecutive rejects before a reset; 0: never reset
-};
 
 struct EkfMeasurementNoise {
   double odometer_speed_mps = 0.05;  // 1 sigma, plus odometer_speed_rel * |speed|
@@ -259,15 +255,6 @@ struct EkfContext {
 // ---- Filter
 // ------------------------------------------------------------------------------------------------
 
-struct SensorHealth {
-  std::uint32_t accepted = 0;             // scalar updates fused
-  std::uint32_t rejected = 0;             // scalar updates rejected by the gate
-  std::uint32_t consecutive_rejects = 0;  // epochs in a row with a rejected component
-  std::uint32_t resets = 0;
-  double last_test_ratio = 0.0;  // largest |y| / sqrt(S) / gate of the last epoch (> 1: rejected)
-  bool last_rejected = false;
-};
-
 enum class EkfFlag : std::uint32_t {
   kNotInitialised = 1U << 0,
   kNonFiniteState = 1U << 1,       // NaN / Inf in the state or the covariance
@@ -281,14 +268,6 @@ constexpr std::uint32_t flag_bit(EkfFlag f) noexcept {
 }
 inline constexpr std::uint32_t kEkfNumericalFaults =
     flag_bit(EkfFlag::kNonFiniteState) | flag_bit(EkfFlag::kNonPositiveVariance);
-
-// The outcome of one measurement epoch.
-struct UpdateResult {
-  std::uint8_t fused = 0;     // components fused
-  std::uint8_t rejected = 0;  // components rejected by the gate
-  bool reset = false;         // the sensor's reset policy fired
-  [[nodiscard]] bool accepted() const noexcept { return rejected == 0 && fused > 0; }
-};
 
 struct EkfInitialState {
   NavState nav;
@@ -343,13 +322,10 @@ class Ekf {
   }
 
  private:
-  // One gated Joseph-form scalar update; returns false when gated out. Accumulates into dx_.
-  bool fuse_scalar(double innovation, const EkfRow& H, double variance, double gate_sigma,
-                   double& ratio) noexcept;
+  // One gated measurement epoch (kalman.hpp) accumulated into dx_, then fed back.
   template <int M>
   UpdateResult fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& innovation, const EkfJacobian<M>& H,
                     const Eigen::Matrix<double, M, 1>& variance, int reset_state) noexcept;
-  void reset_states(const EkfRow& H, int state, double innovation, double variance) noexcept;
   void apply_feedback() noexcept;
   void condition_covariance() noexcept;
 
