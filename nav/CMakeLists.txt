@@ -30,6 +30,7 @@ if(NAVGW_BUILD_TESTS)
     SOURCES
       tests/earth_test.cpp
       tests/ekf_drive.cpp
+      tests/ekf_fault_test.cpp
       tests/ekf_jacobian_test.cpp
       tests/ekf_test.cpp
       tests/groves_profile.cpp

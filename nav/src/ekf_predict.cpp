@@ -125,6 +125,7 @@ StepStatus Ekf::predict(const ImuIncrement& imu) noexcept {
   const double dt = imu.dt_s;
   context_.omega_ib_b_radps = imu.dtheta_ib_b_rad / dt;
   f_ib_b_mps2_ = imu.dv_ib_b_mps / dt - x_.accel_bias_mps2;
+  imu_t_s_ = imu.t_s;
   if (!initialized_) return StepStatus::kOk;
 
   // The error dynamics at the start of the interval, with the bias-corrected specific force.
@@ -149,8 +150,33 @@ StepStatus Ekf::predict(const ImuIncrement& imu) noexcept {
   // P+ = Phi P Phi^T + Q dt (Groves (2013) eq. 3.46 with the first-order discrete process noise).
   P_ = propagate_covariance(P_, F, dt);
   P_.diagonal() += process_noise_psd(config_.process) * dt;
+  add_clipping_noise(imu);
   condition_covariance();
   return StepStatus::kOk;
+}
+
+void Ekf::add_clipping_noise(const ImuIncrement& imu) noexcept {
+  const EkfImuRange& range = config_.imu_range;
+  const double dt = imu.dt_s;
+  // Per-axis variance of the lost increment, body frame; zero for axes inside the range.
+  auto lost_variance = [&](const Vec3& increment, double range_per_s) {
+    Vec3 var = Vec3::Zero();
+    if (!(range_per_s > 0.0)) return var;
+    const double sigma = range.excess_sigma_rel * range_per_s * dt;
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(increment(i)) >= range.clip_fraction * range_per_s * dt) var(i) = sigma * sigma;
+    }
+    return var;
+  };
+  const Vec3 var_dtheta = lost_variance(imu.dtheta_ib_b_rad, range.gyro_radps);
+  const Vec3 var_dv = lost_variance(imu.dv_ib_b_mps, range.accel_mps2);
+  if (var_dtheta.isZero(0.0) && var_dv.isZero(0.0)) return;
+  ++clipped_imu_increments_;
+  clipped_at_s_ = imu.t_s;
+  // A body-frame increment error e enters as dv_n = C_b_n e and dpsi = C_b_n e (error equations above).
+  const Mat3& C = x_.nav.C_b_n;
+  P_.block<3, 3>(kVel, kVel) += C * var_dv.asDiagonal() * C.transpose();
+  P_.block<3, 3>(kAtt, kAtt) += C * var_dtheta.asDiagonal() * C.transpose();
 }
 
 }  // namespace navgw::nav

@@ -42,6 +42,8 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   ins_stale_ = false;
   health_ = {};
   bad_imu_ = non_positive_variance_ = ceiling_hit_ = false;
+  clipped_imu_increments_ = 0;
+  clipped_at_s_ = -std::numeric_limits<double>::infinity();
   initialized_ = true;
   condition_covariance();
 }
@@ -168,6 +170,7 @@ std::uint32_t Ekf::flags() const noexcept {
   if (ceiling_hit_) f |= flag_bit(EkfFlag::kCovarianceCeiling);
   if (!(horizontal_sigma_m() <= config_.max_horizontal_sigma_m)) f |= flag_bit(EkfFlag::kPositionInvalid);
   if (bad_imu_) f |= flag_bit(EkfFlag::kBadImu);
+  if (imu_t_s_ - clipped_at_s_ < config_.imu_range.flag_hold_s) f |= flag_bit(EkfFlag::kImuClipped);
   return f;
 }
 
@@ -177,6 +180,7 @@ std::uint32_t Ekf::flags() const noexcept {
 UpdateResult Ekf::update_odometer(double speed_mps, bool use_speed) noexcept {
   EkfJacobian<3> H;
   UpdateResult total;
+  if (imu_t_s_ - clipped_at_s_ < config_.imu_range.constraint_holdoff_s) return total;
   if (use_speed && std::isfinite(speed_mps)) {
     const Vec3 h = odometer_nhc_model(x_, context_, &H);
     const double sigma =

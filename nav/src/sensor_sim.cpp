@@ -77,6 +77,21 @@ InertialTriadErrors accel_errors(double turn_on_mg, double instability_mg, doubl
   return e;
 }
 
+// Mean of a shock's (+1/2, -1, +1/2) pattern (per unit peak) over (t0_s, t1_s]: the overlap with each
+// third weighted by its level.
+double shock_mean(const ImuShockEvent& shock, double t0_s, double t1_s) noexcept {
+  if (!(shock.duration_s > 0.0) || !(t1_s > t0_s)) return 0.0;
+  const double third = shock.duration_s / 3.0;
+  constexpr std::array<double, 3> kLevel{0.5, -1.0, 0.5};
+  double integral = 0.0;
+  for (std::size_t k = 0; k < kLevel.size(); ++k) {
+    const double a = shock.start_s + static_cast<double>(k) * third;
+    const double overlap = std::min(t1_s, a + third) - std::max(t0_s, a);
+    if (overlap > 0.0) integral += kLevel[k] * overlap;
+  }
+  return integral / (t1_s - t0_s);
+}
+
 bool inside(double t_s, double start_s, double duration_s) noexcept {
   return t_s >= start_s && t_s < start_s + duration_s;
 }
@@ -173,8 +188,7 @@ std::optional<ImuGrade> parse_imu_grade(std::string_view name) noexcept {
   return std::nullopt;
 }
 
-ImuSensor::ImuSensor(const ImuSensorConfig& config, std::uint64_t seed) noexcept
-    : config_(config), random_(seed) {
+ImuSensor::ImuSensor(const ImuSensorConfig& config, std::uint64_t seed) : config_(config), random_(seed) {
   switch_on_.gyro_bias_radps = config.gyro.turn_on_bias_sigma * random_.normal3();
   switch_on_.accel_bias_mps2 = config.accel.turn_on_bias_sigma * random_.normal3();
   switch_on_.M_g =
@@ -218,7 +232,13 @@ ImuMeasurement ImuSensor::measure(const ImuSample& ideal, double dt_s) noexcept 
   ImuErrorModel model = switch_on_;
   model.gyro_bias_radps = gyro_bias_radps();
   model.accel_bias_mps2 = accel_bias_mps2();
-  const ImuSample erred = apply_imu_errors(model, ideal);
+  ImuSample shaken = ideal;
+  for (const ImuShockEvent& shock : config_.shocks) {
+    const double k = shock_mean(shock, ideal.t_s - dt_s, ideal.t_s);
+    shaken.omega_ib_b_radps += k * shock.peak_omega_ib_b_radps;
+    shaken.f_ib_b_mps2 += k * shock.peak_f_ib_b_mps2;
+  }
+  const ImuSample erred = apply_imu_errors(model, shaken);
 
   ImuMeasurement m;
   m.t_s = ideal.t_s;

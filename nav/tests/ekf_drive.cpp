@@ -3,9 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/LU>
+
 #include "navgw/nav/alignment.hpp"
 #include "navgw/nav/baro.hpp"
 #include "navgw/nav/earth.hpp"
+#include "navgw/nav/heading.hpp"
+#include "navgw/nav/magnetometer.hpp"
 #include "navgw/nav/odometry.hpp"
 #include "navgw/nav/rotation.hpp"
 
@@ -14,6 +18,13 @@ namespace {
 
 constexpr double kRestS = 40.0;
 constexpr double kKmh = 1.0 / 3.6;
+
+// The simulator's side of FaultOptions.
+void add_faults(SimulatorConfig& sc, const FaultOptions& f) {
+  sc.imu.shocks = f.imu_shocks;
+  sc.magnetometer.anomalies = f.mag_anomalies;
+  if (f.magnetometer) sc.period_ns[stream_index(SimStream::kMagnetometer)] = 40'000'000;
+}
 
 SimulatorConfig simulator_config(const DriveOptions& o) {
   SimulatorConfig sc = default_simulator_config(o.grade);
@@ -24,6 +35,7 @@ SimulatorConfig simulator_config(const DriveOptions& o) {
   sc.period_ns[stream_index(SimStream::kGnss)] = 100'000'000;
   if (!o.baro) sc.period_ns[stream_index(SimStream::kBaro)] = 0;
   sc.wheels.slip_events = o.slip_events;
+  add_faults(sc, o.faults);
   if (o.matched_models) {
     for (InertialTriadErrors* t : {&sc.imu.gyro, &sc.imu.accel}) {
       t->scale_factor_sigma = 0.0;
@@ -51,6 +63,10 @@ EkfConfig filter_config(const SimulatorConfig& sc, const DriveOptions& o) {
   c.noise.nhc_lateral_mps = c.noise.nhc_vertical_mps = o.matched_models ? 0.005 : 0.02;
   const double dt = 1.0 / sc.imu.output_rate_hz;
   c.noise.zero_rate_radps = 1.5 * sc.imu.gyro.noise_density / std::sqrt(dt);
+  if (o.faults.imu_range_known) {
+    c.imu_range.gyro_radps = sc.imu.gyro.range;
+    c.imu_range.accel_mps2 = sc.imu.accel.range;
+  }
   return c;
 }
 
@@ -89,15 +105,29 @@ class Driver {
           OdometryConfig oc;
           oc.geometry = geometry;
           return oc;
-        }()) {}
+        }()),
+        mag_reference_(sc.magnetometer.earth),
+        mag_calibration_{sc.magnetometer.hard_iron, sc.magnetometer.soft_iron.inverse()} {}
 
   Ekf& ekf() { return ekf_; }
+  const FaultResult& faults() const { return faults_; }
 
   void on_epoch(const SimEpoch& e) {
-    if (e.has(SimStream::kImu)) on_imu(e);
-    if (e.has(SimStream::kWheels)) on_wheels(e);
+    const double t = static_cast<double>(e.t_ns) * 1e-9;  // since the start
+    if (e.has(SimStream::kImu)) {
+      if (e.imu.saturated) ++faults_.imu_saturated_outputs;
+      on_imu(e);
+    }
+    if (e.has(SimStream::kWheels)) {
+      if (in_any(options_.faults.wheel_dropouts, t)) {
+        on_wheel_dropout(e);
+      } else {
+        on_wheels(e);
+      }
+    }
     if (e.has(SimStream::kGnss)) on_gnss(e);
     if (e.has(SimStream::kBaro)) on_baro(e);
+    if (e.has(SimStream::kMagnetometer)) on_magnetometer(e);
   }
 
  private:
@@ -152,6 +182,34 @@ class Driver {
     (void)ekf_.update_odometer(out.speed_mps, use_speed);
   }
 
+  static bool in_any(const std::vector<TimeWindow>& windows, double t_s) {
+    return std::any_of(windows.begin(), windows.end(),
+                       [t_s](const TimeWindow& w) { return w.contains(t_s); });
+  }
+
+  // Without wheel frames the vehicle may be moving: no ZUPT (it needs the wheels to agree), and the
+  // non-holonomic constraints, which hold whenever the wheels roll, alone at the wheel rate.
+  void on_wheel_dropout(const SimEpoch& e) {
+    wheels_moving_at_s_ = e.t_s;
+    if (ekf_.initialized()) (void)ekf_.update_odometer(0.0, false);
+  }
+
+  // Tilt-compensated heading (heading.hpp) from the field calibrated with the simulator's exact hard and
+  // soft iron, levelled with the filter's roll and pitch; samples with an anomalous field strength or
+  // inclination (magnetometer.hpp) are not fused.
+  void on_magnetometer(const SimEpoch& e) {
+    if (!ekf_.initialized()) return;
+    const Vec3 m_b = mag_calibration_.apply(e.magnetometer.field_b);
+    const Euler att = euler_from_dcm(ekf_.state().nav.C_b_n);
+    const LevelAttitude level{att.roll_rad, att.pitch_rad};
+    if (options_.faults.mag_anomaly_check && check_magnetic_anomaly(m_b, level, mag_reference_).anomalous()) {
+      ++faults_.mag_anomalies_detected;
+      return;
+    }
+    const double psi_mb = magnetic_heading_rad(m_b, level.roll_rad, level.pitch_rad);
+    (void)ekf_.update_mag_heading(true_heading_rad(psi_mb, mag_reference_.declination_rad));
+  }
+
   void on_gnss(const SimEpoch& e) {
     if (!e.gnss.fix) return;
     GnssMeasurement g = e.gnss;
@@ -169,6 +227,10 @@ class Driver {
 
   void on_baro(const SimEpoch& e) {
     baro_height_m_ = isa_pressure_altitude_m(e.baro.pressure_pa);
+    const double t = static_cast<double>(e.t_ns) * 1e-9;
+    for (const BaroStep& step : options_.faults.baro_steps) {
+      if (step.window.contains(t)) *baro_height_m_ += step.height_m;
+    }
     if (ekf_.initialized()) (void)ekf_.update_baro(*baro_height_m_);
   }
 
@@ -183,6 +245,9 @@ class Driver {
   double wheels_moving_at_s_ = -1e9;
   std::optional<GnssMeasurement> fix_;
   std::optional<double> baro_height_m_;
+  MagneticReference mag_reference_;
+  MagnetometerCalibration mag_calibration_;
+  FaultResult faults_;
 };
 
 SegmentTrajectory build(const TrajectorySpec& spec) {
@@ -266,6 +331,7 @@ DriveResult run_drive(const DriveOptions& o) {
   SimEpoch e;
   double last_truth_t = 0.0;
   std::size_t next_nees = 0;
+  const std::int64_t sample_period_ns = std::llround(o.faults.sample_period_s * 1e9);
   while (sim.next(e) == SimStatus::kOk) {
     driver.on_epoch(e);
     if (!e.has(SimStream::kTruth) || !driver.ekf().initialized()) continue;
@@ -289,6 +355,13 @@ DriveResult run_drive(const DriveOptions& o) {
     r.final_heading_error_rad = wrap_pi(heading_of(x.nav.C_b_n) - heading_of(truth.nav.C_b_n));
     r.final_height_error_m = x.nav.pos.h_m - truth.nav.pos.h_m;
     r.odo_scale_truth = truth.odo_scale_error;
+    if (sample_period_ns > 0 && e.t_ns % sample_period_ns == 0) {
+      DriveSample& s = r.faults.samples.emplace_back(
+          DriveSample{t, x, driver.ekf().sigmas(), driver.ekf().flags(), err, r.final_height_error_m,
+                      r.final_heading_error_rad, e.truth.speed_mps});
+      for (std::size_t i = 0; i < kEkfSensorCount; ++i)
+        s.health[i] = driver.ekf().health(static_cast<EkfSensor>(i));
+    }
     const ImuErrorModel& m = sim.imu().switch_on_errors();
     r.gyro_bias_truth_radps =
         truth.gyro_bias_radps + m.M_g * e.imu.omega_ib_b_radps + m.G_g_radps_per_mps2 * e.imu.f_ib_b_mps2;
@@ -302,6 +375,12 @@ DriveResult run_drive(const DriveOptions& o) {
   r.flags = f.flags();
   for (std::size_t i = 0; i < kEkfSensorCount; ++i)
     r.health[i] = f.health(static_cast<EkfSensor>(i));
+  std::vector<DriveSample> samples = std::move(r.faults.samples);
+  r.faults = driver.faults();
+  r.faults.samples = std::move(samples);
+  r.faults.baro_bias_m = f.state().baro_bias_m;
+  r.faults.baro_bias_sigma_m = f.sigmas()(ekf::kBaroBias);
+  r.faults.clipped_imu_increments = f.clipped_imu_increments();
   return r;
 }
 

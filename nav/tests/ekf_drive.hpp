@@ -19,6 +19,57 @@ struct GnssJump {
   Vec3 offset_ned_m = Vec3::Zero();
 };
 
+// ---- Fault injection and extra sensors (ekf_fault_test.cpp) ----------------------------------------------
+// Times are seconds since the start of test_drive(), which is also the simulator's time base (it starts at
+// t = 0), so the simulator's own events (ImuShockEvent, MagneticAnomalyEvent) use the same times.
+struct TimeWindow {
+  double start_s = 0.0;
+  double duration_s = 0.0;
+  [[nodiscard]] bool contains(double t_s) const noexcept {
+    return t_s >= start_s && t_s < start_s + duration_s;
+  }
+};
+
+// Added to the barometric height inside the window (door slam, tunnel, pressure fault).
+struct BaroStep {
+  TimeWindow window;
+  double height_m = 0.0;
+};
+
+struct FaultOptions {
+  std::vector<TimeWindow> wheel_dropouts;  // no wheel frames: the constraints alone, at the wheel rate
+  std::vector<ImuShockEvent> imu_shocks;   // given to the simulated IMU
+  bool imu_range_known = true;             // the filter knows the IMU's range (EkfImuRange)
+  std::vector<BaroStep> baro_steps;
+  bool magnetometer = false;      // fuse the tilt-compensated magnetic heading (calibrated, 25 Hz)
+  bool mag_anomaly_check = true;  // samples check_magnetic_anomaly flags are not fused
+  std::vector<MagneticAnomalyEvent> mag_anomalies;  // given to the simulated magnetometer
+  double sample_period_s = 0.0;                     // > 0: record DriveResult::samples at this period
+};
+
+// The filter and the truth at one instant (DriveResult::samples).
+struct DriveSample {
+  double t_s = 0.0;
+  EkfState state;
+  EkfVector sigma = EkfVector::Zero();
+  std::uint32_t flags = 0;
+  double horizontal_error_m = 0.0;
+  double height_error_m = 0.0;
+  double heading_error_rad = 0.0;
+  double truth_speed_mps = 0.0;
+  std::array<SensorHealth, kEkfSensorCount> health{};  // counters so far
+};
+
+struct FaultResult {
+  std::uint32_t imu_saturated_outputs =
+      0;  // outputs the simulator clipped (its flag, hidden from the filter)
+  std::uint32_t mag_anomalies_detected = 0;  // magnetometer samples not fused because of the anomaly check
+  double baro_bias_m = 0.0;                  // final estimate
+  double baro_bias_sigma_m = 0.0;
+  std::uint32_t clipped_imu_increments = 0;  // Ekf::clipped_imu_increments()
+  std::vector<DriveSample> samples;
+};
+
 struct DriveOptions {
   ImuGrade grade = ImuGrade::kIndustrial;
   std::uint64_t seed = 1;
@@ -34,6 +85,7 @@ struct DriveOptions {
   std::vector<WheelSlipEvent> slip_events;
   double bias_inflation = 3.0;
   std::vector<double> nees_times_s;  // NEES of position, velocity, attitude at these times
+  FaultOptions faults;
 };
 
 struct DriveResult {
@@ -54,6 +106,7 @@ struct DriveResult {
   std::vector<double> nees;  // one per DriveOptions::nees_times_s
   std::uint32_t flags = 0;
   std::array<SensorHealth, kEkfSensorCount> health{};
+  FaultResult faults;
 };
 
 // A parked start (alignment), then a drive with turns, stops, a hill and speeds up to 60 km/h; repeated

@@ -38,6 +38,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string_view>
 
 #include "navgw/nav/ins.hpp"
@@ -156,6 +157,25 @@ struct EkfMeasurementNoise {
   double odometry_yaw_rate_radps = 0.01;  // left/right scale mismatch dominates (nav-notes)
 };
 
+// The IMU's measurement range: outputs saturate at +-range (Groves (2013) §4.4.5), so a shock beyond it
+// (pothole, kerb strike) loses part of the increment. An axis whose mean rate over the increment is within
+// clip_fraction of the range is taken as clipped, the increment is still integrated (its sign and lower
+// bound are right), and the unknown excess over the range enters as extra process noise of the clipped
+// axes: 1 sigma = excess_sigma_rel * range * dt of angle or velocity, resolved into NED. This is PX4 EKF2's
+// practice (a clipped delta-velocity axis gets a large "bad accelerometer" noise instead of the sensor's),
+// with the noise scaled to the range: the constraints and aiding that follow then absorb the error instead
+// of rejecting it as an outlier. A range of 0 means unknown: no check.
+struct EkfImuRange {
+  double gyro_radps = 0.0;
+  double accel_mps2 = 0.0;
+  double clip_fraction = 0.999;   // a clipped output is quantized, so it may sit a few LSB inside the range
+  double excess_sigma_rel = 1.0;  // allows a true peak of about twice the range
+  double flag_hold_s = 1.0;       // EkfFlag::kImuClipped stays set this long after the last clipped sample
+  // A clipped output means a shock, during which the body bounces on its suspension: the odometer speed and
+  // the non-holonomic constraints do not hold for this long after it (update_odometer fuses nothing).
+  double constraint_holdoff_s = 0.2;
+};
+
 struct EkfConfig {
   EkfProcessNoise process;
   EkfInitialSigma initial;
@@ -180,6 +200,7 @@ struct EkfConfig {
   EkfVector sigma_floor = default_sigma_floor();
   EkfVector sigma_ceiling = default_sigma_ceiling();
   double max_horizontal_sigma_m = 50.0;  // position invalid beyond this 1-sigma horizontal radius
+  EkfImuRange imu_range;
 
   [[nodiscard]] static EkfVector default_sigma_floor() noexcept;
   [[nodiscard]] static EkfVector default_sigma_ceiling() noexcept;
@@ -275,6 +296,7 @@ enum class EkfFlag : std::uint32_t {
   kCovarianceCeiling = 1U << 3,    // a variance hit its ceiling (information lost)
   kPositionInvalid = 1U << 4,      // 1-sigma horizontal position above max_horizontal_sigma_m
   kBadImu = 1U << 5,               // the last IMU increment was rejected (StepStatus)
+  kImuClipped = 1U << 6,           // an IMU axis was at its range within the last EkfImuRange::flag_hold_s
 };
 constexpr std::uint32_t flag_bit(EkfFlag f) noexcept {
   return static_cast<std::uint32_t>(f);
@@ -315,7 +337,8 @@ class Ekf {
   // Measurement epochs at the current state time (the caller fuses measurements in time order, each
   // after the IMU increment that covers its time).
   // Odometer forward speed (signed, m/s, the vehicle reference point) together with the non-holonomic
-  // constraints; `use_speed` false applies the constraints only (e.g. while a wheel slips).
+  // constraints; `use_speed` false applies the constraints only (e.g. while a wheel slips). Within
+  // EkfImuRange::constraint_holdoff_s of a clipped IMU increment nothing is fused (an empty result).
   UpdateResult update_odometer(double speed_mps, bool use_speed) noexcept;
   UpdateResult update_zero_velocity() noexcept;
   UpdateResult update_zero_rate() noexcept;
@@ -330,6 +353,8 @@ class Ekf {
   [[nodiscard]] EkfVector sigmas() const noexcept { return P_.diagonal().cwiseMax(0.0).cwiseSqrt(); }
   [[nodiscard]] double horizontal_sigma_m() const noexcept;
   [[nodiscard]] const SensorHealth& health(EkfSensor s) const noexcept { return health_[sensor_index(s)]; }
+  // IMU increments with at least one clipped axis since initialisation (EkfImuRange).
+  [[nodiscard]] std::uint32_t clipped_imu_increments() const noexcept { return clipped_imu_increments_; }
   [[nodiscard]] std::uint32_t flags() const noexcept;
   [[nodiscard]] bool has(EkfFlag f) const noexcept { return (flags() & flag_bit(f)) != 0U; }
   // The latest bias-corrected angular rate and specific force (IMU body frame).
@@ -352,6 +377,7 @@ class Ekf {
   void reset_states(const EkfRow& H, int state, double innovation, double variance) noexcept;
   void apply_feedback() noexcept;
   void condition_covariance() noexcept;
+  void add_clipping_noise(const ImuIncrement& imu) noexcept;
 
   EkfConfig config_;
   EkfState x_;
@@ -366,6 +392,9 @@ class Ekf {
   bool bad_imu_ = false;
   bool non_positive_variance_ = false;
   bool ceiling_hit_ = false;
+  std::uint32_t clipped_imu_increments_ = 0;
+  double imu_t_s_ = 0.0;                                            // time of the latest increment
+  double clipped_at_s_ = -std::numeric_limits<double>::infinity();  // ... of the latest clipped one
 };
 
 }  // namespace navgw::nav

@@ -80,6 +80,19 @@ struct ImuAxes {
   std::array<bool, 3> accel{true, true, true};
 };
 
+// A mechanical shock at the IMU (pothole, kerb strike): over [start_s, start_s + duration_s) the ideal
+// angular rate and specific force get a (+1/2, -1, +1/2) x peak pattern in three equal thirds, applied to
+// each output as the pattern's mean over its interval. The pattern integrates to zero and so does its first
+// moment: the shock changes neither attitude, velocity nor position over the event, so the truth
+// trajectory stays valid, but its peak can exceed the sensor's range and be clipped. With duration_s three
+// output periods, aligned to the outputs, the three outputs get exactly +peak/2, -peak, +peak/2.
+struct ImuShockEvent {
+  double start_s = 0.0;
+  double duration_s = 0.0;
+  Vec3 peak_omega_ib_b_radps = Vec3::Zero();
+  Vec3 peak_f_ib_b_mps2 = Vec3::Zero();
+};
+
 struct ImuSensorConfig {
   InertialTriadErrors gyro;
   InertialTriadErrors accel;
@@ -88,6 +101,7 @@ struct ImuSensorConfig {
   // The device's usual output rate. VehicleSimulator samples at SimulatorConfig::period_ns, which
   // default_simulator_config takes from here.
   double output_rate_hz = 100.0;
+  std::vector<ImuShockEvent> shocks;
 };
 
 enum class ImuGrade : std::uint8_t { kConsumer, kIndustrial, kTactical, kNavigation, kAutomotiveEsc };
@@ -128,7 +142,7 @@ class ImuSensor {
   // Draws the switch-on errors: turn-on biases (gyro x y z, accel x y z), then scale factors and
   // cross-coupling (gyro M row by row, accel M row by row), G_g row by row, and the initial Gauss-Markov
   // states (gyro, accel).
-  ImuSensor(const ImuSensorConfig& config, std::uint64_t seed) noexcept;
+  ImuSensor(const ImuSensorConfig& config, std::uint64_t seed);
 
   [[nodiscard]] const ImuSensorConfig& config() const noexcept { return config_; }
   // The switch-on errors in imu_model.hpp's form (biases: turn-on part only).
@@ -137,7 +151,8 @@ class ImuSensor {
   [[nodiscard]] Vec3 gyro_bias_radps() const noexcept;
   [[nodiscard]] Vec3 accel_bias_mps2() const noexcept;
 
-  // The output over an interval of dt_s (> 0) ending at ideal.t_s, from the error-free mean rates.
+  // The output over an interval of dt_s (> 0) ending at ideal.t_s, from the error-free mean rates (plus
+  // the configured shocks).
   [[nodiscard]] ImuMeasurement measure(const ImuSample& ideal, double dt_s) noexcept;
   // From consecutive truth states: the ideal increment since the previous call's state (kinematics.hpp,
   // IdealImu), then measure(). The first call only primes and returns nothing.
