@@ -31,6 +31,7 @@ if(NAVGW_BUILD_TESTS)
       tests/earth_test.cpp
       tests/ekf_drive.cpp
       tests/ekf_fault_test.cpp
+      tests/ekf_golden_test.cpp
       tests/ekf_jacobian_test.cpp
       tests/ekf_test.cpp
       tests/groves_profile.cpp

@@ -2,7 +2,8 @@
 // A simulated drive through the EKF: the simulator (sensor_sim.hpp) on a segment trajectory feeds IMU,
 // wheel speeds, baro and GNSS to an Ekf the way a gateway would (coarse alignment at rest, ZUPT/ZARU when
 // the stationary detector and the wheels agree, odometer + NHC, GNSS for a while, then none), and the
-// run is scored against the exact truth. Shared by the EKF tests and the Monte-Carlo benchmark.
+// run is scored against the exact truth. Shared by the EKF tests and the Monte-Carlo benchmark. FaultOptions
+// add the magnetometer and injected faults (ekf_fault_test.cpp) and 1 Hz samples (ekf_golden_test.cpp).
 #include <cstdint>
 #include <optional>
 #include <vector>

@@ -279,9 +279,17 @@ TEST(EkfFaults, ImuSaturationIsDetectedAndItsErrorAbsorbedByTheConstraints) {
   EXPECT_NE(sample_at(known, t_shock + 1.0).flags & flag_bit(EkfFlag::kImuClipped), 0U);
   EXPECT_EQ(sample_at(known, t_shock + 2.0).flags & flag_bit(EkfFlag::kImuClipped), 0U);
   EXPECT_EQ(known.flags & kEkfNumericalFaults, 0U);
-  // AND the constraints absorb the lost increment
-  EXPECT_LT(max_height(known, t_shock, t_end), max_height(clean, t_shock, t_end) + 0.5);
-  EXPECT_LT(max_horizontal(known, t_shock, t_end), max_horizontal(clean, t_shock, t_end) + 0.5);
+  // AND the constraints absorb the lost increment: none of them is rejected, the errors stay those of the
+  // clean run
+  EXPECT_EQ(health(known, EkfSensor::kNonHolonomic).rejected, 0U);
+  EXPECT_LT(max_height(known, t_shock, t_end), max_height(clean, t_shock, t_end) + 0.3);
+  EXPECT_LT(max_horizontal(known, t_shock, t_end), max_horizontal(clean, t_shock, t_end) + 0.3);
+  EXPECT_LT(max_heading_deg(known, t_shock, t_end), max_heading_deg(clean, t_shock, t_end) + 0.05);
+  // AND without the range the filter trusts the clipped increment and the bouncing constraints: the
+  // constraints are then rejected as outliers for good and the position is lost (tens of metres)
+  EXPECT_EQ(unknown.faults.clipped_imu_increments, 0U);
+  EXPECT_GT(health(unknown, EkfSensor::kNonHolonomic).rejected, 500U);
+  EXPECT_GT(max_horizontal(unknown, t_shock, t_end), 10.0);
 }
 
 TEST(EkfFaults, BaroStepIsGatedCountedAndResetIntoTheBias) {
