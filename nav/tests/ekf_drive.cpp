@@ -332,6 +332,7 @@ DriveResult run_drive(const DriveOptions& o) {
   double last_truth_t = 0.0;
   std::size_t next_nees = 0;
   const std::int64_t sample_period_ns = std::llround(o.faults.sample_period_s * 1e9);
+  std::vector<DriveSample> samples;
   while (sim.next(e) == SimStatus::kOk) {
     driver.on_epoch(e);
     if (!e.has(SimStream::kTruth) || !driver.ekf().initialized()) continue;
@@ -356,9 +357,9 @@ DriveResult run_drive(const DriveOptions& o) {
     r.final_height_error_m = x.nav.pos.h_m - truth.nav.pos.h_m;
     r.odo_scale_truth = truth.odo_scale_error;
     if (sample_period_ns > 0 && e.t_ns % sample_period_ns == 0) {
-      DriveSample& s = r.faults.samples.emplace_back(
-          DriveSample{t, x, driver.ekf().sigmas(), driver.ekf().flags(), err, r.final_height_error_m,
-                      r.final_heading_error_rad, e.truth.speed_mps});
+      DriveSample& s = samples.emplace_back(DriveSample{t, x, driver.ekf().sigmas(), driver.ekf().flags(),
+                                                        err, r.final_height_error_m,
+                                                        r.final_heading_error_rad, e.truth.speed_mps});
       for (std::size_t i = 0; i < kEkfSensorCount; ++i)
         s.health[i] = driver.ekf().health(static_cast<EkfSensor>(i));
     }
@@ -375,7 +376,6 @@ DriveResult run_drive(const DriveOptions& o) {
   r.flags = f.flags();
   for (std::size_t i = 0; i < kEkfSensorCount; ++i)
     r.health[i] = f.health(static_cast<EkfSensor>(i));
-  std::vector<DriveSample> samples = std::move(r.faults.samples);
   r.faults = driver.faults();
   r.faults.samples = std::move(samples);
   r.faults.baro_bias_m = f.state().baro_bias_m;

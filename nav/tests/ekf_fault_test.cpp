@@ -250,6 +250,11 @@ TEST(EkfFaults, WheelSpeedDropoutCoastsOnTheInsAndConstraintsAndRecovers) {
   // AND the coasting error stays bounded
   EXPECT_LT(max_horizontal(r, t0, t_end), max_horizontal(clean, t0, t_end) + 1.0);
   EXPECT_LT(std::abs(r.final_horizontal_error_m - clean.final_horizontal_error_m), 0.5);
+  // AND the filter knows it: at the end of the dropout the error is inside its 3-sigma
+  const DriveSample& end = sample_at(r, t1);
+  const double sigma_h = std::hypot(end.sigma(kPos), end.sigma(kPos + 1));
+  std::printf("end of dropout: horizontal error %.3f m, sigma %.3f m\n", end.horizontal_error_m, sigma_h);
+  EXPECT_LT(end.horizontal_error_m, 3.0 * sigma_h);
 }
 
 TEST(EkfFaults, ImuSaturationIsDetectedAndItsErrorAbsorbedByTheConstraints) {

@@ -250,9 +250,9 @@ TEST(EkfGolden, StateTrajectoryMatchesTheCommittedFile) {
 }
 
 TEST(EkfGolden, DetectsAChangedTuning) {
-  // GIVEN the same scenario with the bias process noise inflated by 3.3 instead of 3 (a tuning change)
+  // GIVEN the same scenario with the bias process noise inflated 10 % more (a tuning change)
   DriveOptions o = golden_drive();
-  o.bias_inflation = 3.3;
+  o.bias_inflation *= 1.1;
   const std::optional<Table> golden = read_csv(kGoldenPath);
   ASSERT_TRUE(golden) << kGoldenPath;
   // THEN the comparison reports a difference

@@ -31,7 +31,8 @@
 // magnetometer). A sensor whose innovations fail the gate `reset_after_rejects` times in a row is reset
 // (GNSS position/velocity and baro by default: the observed state takes the measured value, PX4 EKF2's
 // policy) or only flagged (odometer, constraints, magnetometer: a slipping wheel or a disturbed field must
-// not drag the INS).
+// not drag the INS). IMU increments at the sensor's range (a shock) are detected, flagged and de-weighted
+// (EkfImuRange).
 //
 // Pure and deterministic: time comes with the IMU increments, the filter never reads a clock; predict and
 // every update are noexcept and allocation-free.
