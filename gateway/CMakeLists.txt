@@ -61,6 +61,7 @@ if(NAVGW_BUILD_TESTS)
       tests/fake_port_test.cpp
       tests/ins_navigator_test.cpp
       tests/planar_navigator_test.cpp
+      tests/state_file_test.cpp
       tests/cli_dbc_test.cpp
       tests/config_test.cpp
       tests/pipeline_test.cpp

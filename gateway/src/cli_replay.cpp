@@ -29,7 +29,8 @@ void add_replay_commands(CLI::App& app) {
     Config config;
     try {
       config = load_config(*config_path);
-      apply_stored_state(config);
+      for (const std::string& w : apply_stored_state(config))
+        fmt::print(stderr, "navgw: warning: {}\n", w);
     } catch (const ConfigError& e) {
       throw CliError(e.what(), 2);
     }

@@ -48,7 +48,8 @@ std::string counters_line(const Pipeline& p, const std::vector<std::unique_ptr<S
 }  // namespace
 
 int run_daemon(Config config, const RunOptions& options) {
-  apply_stored_state(config);
+  for (const std::string& w : apply_stored_state(config))
+    spdlog::warn("{}", w);
   Pipeline pipeline(config);
   for (const std::string& w : pipeline.warnings())
     spdlog::warn("{}", w);

@@ -19,6 +19,16 @@ constexpr double kAlignedTiltSigmaRad = 0.005;  // fine levelling done (0.3 deg)
 constexpr double kInMotionLevelSigmaRad = 0.05;
 constexpr double kInMotionMaxFixAgeS = 0.5;  // the GNSS velocity must describe the current motion
 
+// A stored calibration is the filter's best start; the prior sigmas stay, as tyres, load or the
+// mounting may have changed since.
+void apply_calibration(const StoredCalibration& c, nav::EkfInitialState& init) {
+  init.odo_scale_error = c.odo_scale_error.value_or(0.0);
+  init.mount_yaw_rad = c.mount_yaw_rad.value_or(0.0);
+  if (c.gyro_bias_radps)
+    init.gyro_bias_radps =
+        nav::Vec3((*c.gyro_bias_radps)[0], (*c.gyro_bias_radps)[1], (*c.gyro_bias_radps)[2]);
+}
+
 }  // namespace
 
 InsNavigator::InsNavigator(const InsNavigatorConfig& config)
@@ -49,6 +59,7 @@ void InsNavigator::initialize(double t_s, const nav::StationaryStatus& rest) {
   init.sigma_level_rad = a.sigma_level_rad;
   init.sigma_heading_rad = a.sigma_heading_rad;
   if (baro_height_m_) init.baro_bias_m = *baro_height_m_ - position.h_m;
+  apply_calibration(config_.calibration, init);
   ekf_.initialize(init);
   start_t_s_ = t_s;
 }
@@ -67,6 +78,7 @@ void InsNavigator::initialize_in_motion(double t_s) {
   init.sigma_level_rad = kInMotionLevelSigmaRad;
   init.sigma_heading_rad = fix_velocity_sigma_mps_ / std::hypot(v.x(), v.y());
   if (baro_height_m_) init.baro_bias_m = *baro_height_m_ - init.nav.pos.h_m;
+  apply_calibration(config_.calibration, init);
   ekf_.initialize(init);
   start_t_s_ = t_s;
   moved_ = true;

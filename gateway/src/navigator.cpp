@@ -35,6 +35,7 @@ InsNavigatorConfig ins_config_from(const Config& c) {
                                           c.navigation.heading == HeadingSourceConfig::kGyroMagnetometer);
   if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
   n.has_baro = c.baro.has_value();
+  n.calibration = c.init.calibration;
   return n;
 }
 
@@ -57,6 +58,7 @@ PlanarNavigatorConfig planar_config_from(const Config& c) {
                                           c.navigation.heading == HeadingSourceConfig::kGyroMagnetometer);
   if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
   n.has_baro = c.baro.has_value();
+  n.calibration = c.init.calibration;
   return n;
 }
 

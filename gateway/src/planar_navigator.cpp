@@ -48,6 +48,10 @@ void PlanarNavigator::try_initialize(double t_s) {
   init.state.t_s = t_s;
   init.state.pos = *position;
   init.state.heading_rad = *heading;
+  // A stored calibration is the best start; its prior sigma stays, as tyres or load may have changed.
+  init.state.odo_scale_error = config_.calibration.odo_scale_error.value_or(0.0);
+  if (config_.calibration.gyro_bias_radps)
+    init.state.yaw_rate_bias_radps = (*config_.calibration.gyro_bias_radps)[2];
   init.sigma_position_m =
       config_.initial_position ? config_.initial_position_sigma_m : fix_sigma_horizontal_m_;
   init.sigma_heading_rad = sigma_heading;

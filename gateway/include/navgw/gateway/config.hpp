@@ -138,6 +138,14 @@ struct NavigationConfig {
   double max_position_sigma_m = 50.0;  // the position is flagged invalid beyond this 1-sigma horizontal
 };
 
+// Calibration learned on a previous drive (the state file's [calibration] table), each within its sanity
+// bound; the filters start from it instead of zero.
+struct StoredCalibration {
+  std::optional<double> odo_scale_error;
+  std::optional<double> mount_yaw_rad;
+  std::optional<std::array<double, 3>> gyro_bias_radps;  // IMU body frame (the ESC: z only)
+};
+
 struct InitConfig {
   InitSource source = InitSource::kConfig;
   double latitude_deg = 0.0;
@@ -146,6 +154,7 @@ struct InitConfig {
   double heading_deg = 0.0;
   bool heading_configured = true;  // false: source = "gnss" without heading_deg (heading from the sensors)
   std::optional<std::filesystem::path> state_file;
+  StoredCalibration calibration;  // from the state file, when [init] source = "stored"
 };
 
 struct VehicleConfig {

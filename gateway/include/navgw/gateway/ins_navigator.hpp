@@ -34,6 +34,7 @@ struct InsNavigatorConfig {
   double declination_rad = 0.0;
   bool has_baro = false;
   double min_course_speed_mps = 3.0;  // in-motion start: GNSS course as the heading above this speed
+  StoredCalibration calibration;      // the filter's starting calibration (the state file's)
 };
 
 class InsNavigator final : public Navigator {

@@ -30,6 +30,7 @@ struct PlanarNavigatorConfig {
   double declination_rad = 0.0;
   bool has_baro = false;
   double min_course_speed_mps = 3.0;  // GNSS course used as the initial heading above this speed
+  StoredCalibration calibration;      // the filter's starting calibration (the state file's)
 };
 
 class PlanarNavigator final : public Navigator {
