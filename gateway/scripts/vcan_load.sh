@@ -16,6 +16,10 @@
 # more than the 128 us between frames: the played copy has its times floored to 10 ms, so that canplayer
 # sleeps once per 10 ms and sends that interval's frames back to back (the same mean rate, bursty).
 # NAVGW_LOAD_FLOOR=0 plays the log as recorded (a load that the guest can play frame by frame in real time).
+# A third phase generates the load in the kernel instead (gateway/scripts/bcm_load.py: one CAN_BCM cyclic
+# task per id of load.log, no user-space sender): the only way a User-Mode Linux guest reaches a saturated
+# bus. Its timers fall behind by up to ~15 %, so a load.log of `--imu-rate 4700` (9,750 frames/s set up)
+# puts the saturated bus's ~7,800 sensor frames/s and more on vcan0.
 set -eu
 navgw=$1
 dir=$2
@@ -76,3 +80,12 @@ phase cpu
 CAPTURE=1 phase latency
 "$navgw" log latency --dbc "$root/dbc/nav_output.dbc" --interface vcan0 "$dir/capture.log" | sed 's/^/  /'
 "$navgw" port demo --interface vcan0 | sed 's/^/  /'
+# Kernel-generated load: navgw's CPU time over the BCM window, and the frames vcan0 carried meanwhile
+# (sensor frames plus navgw's own output frames, which its counters line reports).
+"$navgw" run --config "$config" >"$dir/navgw_bcm.log" 2>&1 &
+gateway=$!
+sleep 1
+/usr/bin/python3 "$root/gateway/scripts/bcm_load.py" "$dir/load.log" vcan0 30 "$gateway" | sed 's/^bcm_load: /bcm: /'
+kill -TERM "$gateway"
+wait "$gateway" || echo "  vcan_load: navgw run (bcm phase) exited with status $?" >&2
+tail -n 1 "$dir/navgw_bcm.log" | sed 's/^.*\] /  navgw: /'

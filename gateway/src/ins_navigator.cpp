@@ -290,12 +290,12 @@ void InsNavigator::fill(double t_s, Solution& out) const {
 
   const std::uint32_t flags = ekf_.flags();
   const bool fault = (flags & nav::kEkfNumericalFaults) != 0U;
-  const bool imu_ok = (timed_out_ & kSensorImu) == 0 && !ekf_.has(nav::EkfFlag::kBadImu);
+  const bool imu_ok = (timed_out_ & kSensorImu) == 0 && (flags & nav::flag_bit(nav::EkfFlag::kBadImu)) == 0U;
   out.valid = 0;
   if (imu_ok && !fault) {
     out.valid |= kAttitudeValid | kVelocityValid | kAltitudeValid;
     if (out.sigma_heading_rad < 0.1) out.valid |= kHeadingValid;
-    if (!ekf_.has(nav::EkfFlag::kPositionInvalid)) out.valid |= kPositionValid;
+    if ((flags & nav::flag_bit(nav::EkfFlag::kPositionInvalid)) == 0U) out.valid |= kPositionValid;
   }
   if (s(kGyroBias + 2) < 0.5 * config_.ekf.initial.gyro_bias_radps) out.valid |= kCalibrationValid;
   if (std::max(s(kAtt), s(kAtt + 1)) < kAlignedTiltSigmaRad) out.valid |= kAlignmentConverged;

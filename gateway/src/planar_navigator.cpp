@@ -264,7 +264,7 @@ void PlanarNavigator::fill(double t_s, Solution& out) const {
     out.valid |= kVelocityValid;
     if (height_known_) out.valid |= kAltitudeValid;
     if (out.sigma_heading_rad < kHeadingValidRad) out.valid |= kHeadingValid;
-    if (!ekf_.has(nav::PlanarEkfFlag::kPositionInvalid)) out.valid |= kPositionValid;
+    if ((flags & nav::flag_bit(nav::PlanarEkfFlag::kPositionInvalid)) == 0U) out.valid |= kPositionValid;
   }
   if (s(kYawRateBias) < kGyroCalibratedRadps) out.valid |= kCalibrationValid;
   if (fault) out.valid |= kNumericalFault;
