@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -329,6 +330,8 @@ void read_inputs(Table& top, Config& c) {
     m.accel_unit = t->req_choice<AccelUnit>("accel_unit", kAccelUnits);
     m.gyro = {t->signal("gyro_x"), t->signal("gyro_y"), t->signal("gyro_z")};
     m.accel = {t->signal("accel_x"), t->signal("accel_y"), t->signal("accel_z")};
+    if (t->has("gyro_range")) m.gyro_range = t->req_positive("gyro_range");
+    if (t->has("accel_range")) m.accel_range = t->req_positive("accel_range");
     t->finish();
     c.imu = std::move(m);
   }
@@ -415,6 +418,13 @@ void read_inputs(Table& top, Config& c) {
 }
 
 }  // namespace
+
+double si_scale(RateUnit u) noexcept {
+  return u == RateUnit::kDegps ? std::numbers::pi / 180.0 : 1.0;
+}
+double si_scale(AccelUnit u) noexcept {
+  return u == AccelUnit::kG ? 9.80665 : 1.0;
+}
 
 const BusConfig* Config::find_bus(const std::string& name) const noexcept {
   const auto it =

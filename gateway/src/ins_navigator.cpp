@@ -243,6 +243,7 @@ void InsNavigator::fill(double t_s, Solution& out) const {
   out.accel_x_mps2 = f_v.x();
   out.accel_y_mps2 = f_v.y();
   out.accel_z_mps2 = f_v.z();
+  out.filter = FilterKind::kStrapdown;
   if (!ekf_.initialized()) {
     out.mode = NavMode::kInitialising;
     out.valid = 0;
@@ -288,7 +289,24 @@ void InsNavigator::fill(double t_s, Solution& out) const {
   out.accel_bias_y_mps2 = x.accel_bias_mps2.y();
   out.accel_bias_z_mps2 = x.accel_bias_mps2.z();
 
+  using nav::EkfSensor;
+  const auto health = [&](EkfSensor sensor) -> const nav::SensorHealth& { return ekf_.health(sensor); };
+  out.pos_test_ratio = health(EkfSensor::kGnssPosition).last_test_ratio;
+  out.vel_test_ratio = health(EkfSensor::kGnssVelocity).last_test_ratio;
+  out.odo_test_ratio = std::max(health(EkfSensor::kOdometer).last_test_ratio,
+                                health(EkfSensor::kNonHolonomic).last_test_ratio);
+  out.hgt_test_ratio = health(EkfSensor::kBaro).last_test_ratio;
+  out.mag_test_ratio = health(EkfSensor::kMagHeading).last_test_ratio;
+  out.filter_resets = 0;
+  for (std::size_t i = 0; i < nav::kEkfSensorCount; ++i)
+    out.filter_resets += ekf_.health(static_cast<EkfSensor>(i)).resets;
+  out.gnss_rejects = health(EkfSensor::kGnssPosition).rejected + health(EkfSensor::kGnssVelocity).rejected;
+  out.odo_rejects = health(EkfSensor::kOdometer).rejected + health(EkfSensor::kNonHolonomic).rejected +
+                    health(EkfSensor::kOdometryYawRate).rejected;
+  out.baro_rejects = health(EkfSensor::kBaro).rejected;
+  out.mag_rejects = health(EkfSensor::kMagHeading).rejected;
   const std::uint32_t flags = ekf_.flags();
+  out.imu_clipped = (flags & nav::flag_bit(nav::EkfFlag::kImuClipped)) != 0U;
   const bool fault = (flags & nav::kEkfNumericalFaults) != 0U;
   const bool imu_ok = (timed_out_ & kSensorImu) == 0 && (flags & nav::flag_bit(nav::EkfFlag::kBadImu)) == 0U;
   out.valid = 0;

@@ -26,6 +26,8 @@ InsNavigatorConfig ins_config_from(const Config& c) {
   const nav::ImuGrade grade = *nav::parse_imu_grade(c.navigation.imu_grade);
   n.ekf.process = nav::process_noise_from_imu(nav::imu_grade_config(grade), kBiasInflation);
   n.ekf.max_horizontal_sigma_m = c.navigation.max_position_sigma_m;
+  n.ekf.imu_range.gyro_radps = c.imu->gyro_range * si_scale(c.imu->gyro_unit);
+  n.ekf.imu_range.accel_mps2 = c.imu->accel_range * si_scale(c.imu->accel_unit);
   if (c.init.source != InitSource::kGnss) {
     n.initial_position =
         nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};

@@ -51,6 +51,16 @@ constexpr void set_bit(std::uint8_t& flags, std::uint8_t mask, double value) {
         nullptr                                                                 \
   }
 
+// A Solution counter published modulo the field's range.
+#define NAVGW_COUNT(NAME, MEMBER, MODULO)                                                    \
+  OutputQuantity {                                                                           \
+    NAME,                                                                                    \
+        [](const Solution& s, const OutputDiagnostics&, double) -> double {                  \
+          return static_cast<double>(s.MEMBER % (MODULO));                                   \
+        },                                                                                   \
+        [](Solution& s, double v) { s.MEMBER = static_cast<std::uint32_t>(std::lround(v)); } \
+  }
+
 const std::array kQuantities{
     OutputQuantity{"NAV_MODE",
                    [](const Solution& s, const OutputDiagnostics&, double) -> double {
@@ -142,7 +152,32 @@ const std::array kQuantities{
     NAVGW_FIELD("ACCEL_BIAS_X", accel_bias_x_mps2, 1.0),
     NAVGW_FIELD("ACCEL_BIAS_Y", accel_bias_y_mps2, 1.0),
     NAVGW_FIELD("ACCEL_BIAS_Z", accel_bias_z_mps2, 1.0),
-    // Wrapping counters: the frame's field width (12 or 8 bits).
+    NAVGW_FIELD("POS_TEST_RATIO", pos_test_ratio, 1.0),
+    NAVGW_FIELD("VEL_TEST_RATIO", vel_test_ratio, 1.0),
+    NAVGW_FIELD("ODO_TEST_RATIO", odo_test_ratio, 1.0),
+    NAVGW_FIELD("HGT_TEST_RATIO", hgt_test_ratio, 1.0),
+    NAVGW_FIELD("MAG_TEST_RATIO", mag_test_ratio, 1.0),
+    OutputQuantity{"IMU_CLIPPED",
+                   [](const Solution& s, const OutputDiagnostics&, double) -> double {
+                     return s.imu_clipped ? 1.0 : 0.0;
+                   },
+                   [](Solution& s, double v) { s.imu_clipped = v != 0.0; }},
+    OutputQuantity{"FILTER_KIND",
+                   [](const Solution& s, const OutputDiagnostics&, double) -> double {
+                     return static_cast<double>(s.filter);
+                   },
+                   [](Solution& s, double v) {
+                     const long k = std::lround(v);
+                     s.filter = k == 1   ? FilterKind::kStrapdown
+                                : k == 2 ? FilterKind::kPlanar
+                                         : FilterKind::kDeadReckoning;
+                   }},
+    // Wrapping counters: the frame's field width (4, 8 or 12 bits); the decoder reads the wrapped count.
+    NAVGW_COUNT("FILTER_RESETS", filter_resets, 16),
+    NAVGW_COUNT("GNSS_REJECTS", gnss_rejects, 4096),
+    NAVGW_COUNT("ODO_REJECTS", odo_rejects, 4096),
+    NAVGW_COUNT("BARO_REJECTS", baro_rejects, 4096),
+    NAVGW_COUNT("MAG_REJECTS", mag_rejects, 4096),
     NAVGW_PUBLISHED("REJECTED_CHECKSUM", static_cast<double>(d.rejected_checksum % 4096)),
     NAVGW_PUBLISHED("REJECTED_COUNTER", static_cast<double>(d.rejected_counter % 4096)),
     NAVGW_PUBLISHED("REJECTED_LENGTH", static_cast<double>(d.rejected_length % 256)),
@@ -153,6 +188,7 @@ const std::array kQuantities{
 #undef NAVGW_BIT
 #undef NAVGW_BYTE
 #undef NAVGW_PUBLISHED
+#undef NAVGW_COUNT
 
 }  // namespace
 

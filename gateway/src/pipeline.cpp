@@ -20,7 +20,6 @@ namespace navgw::gw {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kStandardGravityMps2 = 9.80665;
 
 enum class GroupKind : std::uint8_t { kWheels, kImu, kEsc, kBaro, kMag, kGear, kSteering, kGnss };
 
@@ -44,13 +43,6 @@ std::uint8_t sensor_bit(GroupKind k) {
       return kSensorGnss;
   }
   return 0;
-}
-
-double rate_scale(RateUnit u) {
-  return u == RateUnit::kDegps ? kDeg : 1.0;
-}
-double accel_scale(AccelUnit u) {
-  return u == AccelUnit::kG ? kStandardGravityMps2 : 1.0;
 }
 
 // A DBC [min|max] that the raw field cannot reach on one side (opendbc's Toyota KINEMATICS says
@@ -563,8 +555,8 @@ void Pipeline::process(std::size_t bus_index, const can::TimedFrame& tf) {
         break;
       }
       case GroupKind::kImu: {
-        const double rs = rate_scale(c.imu->gyro_unit);
-        const double as = accel_scale(c.imu->accel_unit);
+        const double rs = si_scale(c.imu->gyro_unit);
+        const double as = si_scale(c.imu->accel_unit);
         nav::ImuSample s;
         s.t_s = t_s;
         s.omega_ib_b_radps = im.C_b_v * nav::Vec3(g.value[0] * rs, g.value[1] * rs, g.value[2] * rs);
@@ -575,9 +567,9 @@ void Pipeline::process(std::size_t bus_index, const can::TimedFrame& tf) {
       case GroupKind::kEsc: {
         EscSample e;
         e.t_s = t_s;
-        e.yaw_rate_radps = g.value[0] * rate_scale(c.esc->yaw_rate_unit);
-        if (g.present[1]) e.accel_x_mps2 = g.value[1] * accel_scale(c.esc->accel_unit);
-        if (g.present[2]) e.accel_y_mps2 = g.value[2] * accel_scale(c.esc->accel_unit);
+        e.yaw_rate_radps = g.value[0] * si_scale(c.esc->yaw_rate_unit);
+        if (g.present[1]) e.accel_x_mps2 = g.value[1] * si_scale(c.esc->accel_unit);
+        if (g.present[2]) e.accel_y_mps2 = g.value[2] * si_scale(c.esc->accel_unit);
         n.on_esc(e);
         break;
       }

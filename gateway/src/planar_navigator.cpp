@@ -217,6 +217,7 @@ void PlanarNavigator::fill(double t_s, Solution& out) const {
   out.accel_x_mps2 = accel_x_mps2_.value_or(0.0);
   out.accel_y_mps2 = accel_y_mps2_.value_or(0.0);
   out.accel_z_mps2 = 0.0;
+  out.filter = FilterKind::kPlanar;
   if (!ekf_.initialized()) {
     out.mode = NavMode::kInitialising;
     out.valid = 0;
@@ -255,6 +256,23 @@ void PlanarNavigator::fill(double t_s, Solution& out) const {
   out.gyro_bias_z_radps = x.yaw_rate_bias_radps;
   out.accel_bias_x_mps2 = out.accel_bias_y_mps2 = out.accel_bias_z_mps2 = 0.0;
 
+  using nav::PlanarSensor;
+  const auto health = [&](PlanarSensor sensor) -> const nav::SensorHealth& { return ekf_.health(sensor); };
+  out.pos_test_ratio = health(PlanarSensor::kGnssPosition).last_test_ratio;
+  out.vel_test_ratio = health(PlanarSensor::kGnssVelocity).last_test_ratio;
+  out.odo_test_ratio = health(PlanarSensor::kOdometryYawRate).last_test_ratio;
+  out.hgt_test_ratio = 0.0;
+  out.mag_test_ratio = health(PlanarSensor::kHeading).last_test_ratio;
+  out.filter_resets = 0;
+  for (std::size_t i = 0; i < nav::kPlanarSensorCount; ++i)
+    out.filter_resets += ekf_.health(static_cast<PlanarSensor>(i)).resets;
+  out.gnss_rejects =
+      health(PlanarSensor::kGnssPosition).rejected + health(PlanarSensor::kGnssVelocity).rejected;
+  out.odo_rejects =
+      health(PlanarSensor::kOdometryYawRate).rejected + health(PlanarSensor::kZeroRate).rejected;
+  out.baro_rejects = 0;
+  out.mag_rejects = health(PlanarSensor::kHeading).rejected;
+  out.imu_clipped = false;
   const std::uint32_t flags = ekf_.flags();
   const bool fault = (flags & nav::kPlanarEkfNumericalFaults) != 0U;
   const bool rate_ok = (timed_out_ & kSensorEsc) == 0;

@@ -86,6 +86,13 @@ TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
   // AND navigates with GNSS at the end, every validity bit but the fault set
   EXPECT_EQ(end.mode, NavMode::kNavigating);
   EXPECT_EQ(end.valid & kNumericalFault, 0);
+  // AND the integrity outputs are the strapdown filter's innovation test ratios, inside their gates
+  EXPECT_EQ(end.filter, FilterKind::kStrapdown);
+  for (double ratio : {end.pos_test_ratio, end.vel_test_ratio, end.odo_test_ratio, end.hgt_test_ratio}) {
+    EXPECT_GT(ratio, 0.0);
+    EXPECT_LT(ratio, 1.0);
+  }
+  EXPECT_FALSE(end.imu_clipped);
   for (std::uint8_t bit : {kAttitudeValid, kHeadingValid, kVelocityValid, kPositionValid, kAltitudeValid,
                            kCalibrationValid, kAlignmentConverged}) {
     EXPECT_NE(end.valid & bit, 0) << static_cast<int>(bit);

@@ -152,6 +152,14 @@ TEST(PlanarNavigator, GnssCalibratesTheEscYawRateThenTheFilterDeadReckonsOnIt) {
   EXPECT_NE(at_rest.events & kZaruActive, 0);
   EXPECT_EQ(with_gnss.mode, NavMode::kNavigating);
   EXPECT_NE(with_gnss.used & kSensorGnss, 0);
+  // AND its integrity outputs are the planar filter's: GNSS innovations inside the gate, nothing rejected
+  EXPECT_EQ(with_gnss.filter, FilterKind::kPlanar);
+  EXPECT_GT(with_gnss.pos_test_ratio, 0.0);
+  EXPECT_LT(with_gnss.pos_test_ratio, 1.0);
+  EXPECT_GT(with_gnss.vel_test_ratio, 0.0);
+  EXPECT_GT(with_gnss.odo_test_ratio, 0.0);
+  EXPECT_EQ(with_gnss.gnss_rejects, 0U);
+  EXPECT_EQ(with_gnss.filter_resets, 0U);
   EXPECT_EQ(end.mode, NavMode::kDeadReckoning);
   EXPECT_EQ(end.valid & kNumericalFault, 0);
   EXPECT_EQ(end.valid & kAttitudeValid, 0);  // roll and pitch are not estimated

@@ -59,6 +59,9 @@ struct WheelsConfig {
 
 enum class RateUnit : std::uint8_t { kDegps, kRadps };
 enum class AccelUnit : std::uint8_t { kMps2, kG };
+// The factor from a configured unit to SI (rad/s, m/s^2; 1 g = 9.80665 m/s^2).
+[[nodiscard]] double si_scale(RateUnit u) noexcept;
+[[nodiscard]] double si_scale(AccelUnit u) noexcept;
 
 struct ImuConfig {
   std::string bus;
@@ -66,6 +69,8 @@ struct ImuConfig {
   AccelUnit accel_unit = AccelUnit::kMps2;
   std::array<SignalRef, 3> gyro;   // body x, y, z (after the sign)
   std::array<SignalRef, 3> accel;  // body x, y, z
+  double gyro_range = 0.0;         // the sensor's full scale in gyro_unit (0: unknown, no clipping check)
+  double accel_range = 0.0;        // in accel_unit
 };
 
 struct EscConfig {

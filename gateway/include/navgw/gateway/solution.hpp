@@ -7,6 +7,9 @@
 
 namespace navgw::gw {
 
+// Which navigator produced the solution (NAV_INTEGRITY FILTER_KIND).
+enum class FilterKind : std::uint8_t { kDeadReckoning = 0, kStrapdown = 1, kPlanar = 2 };
+
 // The solution mode of the status frame (dbc/nav_output.dbc NAV_MODE).
 enum class NavMode : std::uint8_t {
   kInitialising = 0,   // no position/heading yet
@@ -83,6 +86,15 @@ struct Solution {
   double baro_bias_m = 0.0;
   double gyro_bias_x_radps = 0.0, gyro_bias_y_radps = 0.0, gyro_bias_z_radps = 0.0;
   double accel_bias_x_mps2 = 0.0, accel_bias_y_mps2 = 0.0, accel_bias_z_mps2 = 0.0;
+
+  // Filter integrity (NAV_INTEGRITY, NAV_FILTER_REJECTS; zero in dead reckoning): the last epoch's
+  // largest normalised innovation over the gate per aiding sensor (> 1: rejected), resets, rejections.
+  FilterKind filter = FilterKind::kDeadReckoning;
+  double pos_test_ratio = 0.0, vel_test_ratio = 0.0, odo_test_ratio = 0.0, hgt_test_ratio = 0.0,
+         mag_test_ratio = 0.0;
+  std::uint32_t filter_resets = 0;
+  std::uint32_t gnss_rejects = 0, odo_rejects = 0, baro_rejects = 0, mag_rejects = 0;
+  bool imu_clipped = false;
 };
 
 }  // namespace navgw::gw
