@@ -86,7 +86,7 @@ duration_s = 1
 constexpr double kComparedPerSecond = 60.0;
 
 bool is_output(std::uint32_t id) {
-  return id >= 0x600 && id <= 0x610;
+  return id >= 0x600 && id <= 0x613;  // dbc/nav_output.dbc: 0x600-0x610 and the integrity frames 0x612, 0x613
 }
 
 struct Record {
