@@ -124,6 +124,7 @@ StepStatus Ekf::predict(const ImuIncrement& imu) noexcept {
   bad_imu_ = false;
   const double dt = imu.dt_s;
   context_.omega_ib_b_radps = imu.dtheta_ib_b_rad / dt;
+  gyro_noise_corr_.setZero();  // a new gyro sample: set below once the attitude has integrated it
   f_ib_b_mps2_ = imu.dv_ib_b_mps / dt - x_.accel_bias_mps2;
   if (!initialized_) return StepStatus::kOk;
 
@@ -149,6 +150,12 @@ StepStatus Ekf::predict(const ImuIncrement& imu) noexcept {
   // P+ = Phi P Phi^T + Q dt (Groves (2013) eq. 3.46 with the first-order discrete process noise).
   P_ = propagate_covariance(P_, F, dt);
   P_.diagonal() += process_noise_psd(config_.process) * dt;
+  // The gyro output of this interval carries white noise w of variance ARW^2 / dt per axis; the attitude
+  // error took C_b_n w dt of it (d(dpsi)/dt = -C_b_n dbg + C_b_n w, the rate error being w - dbg), so
+  // E[dpsi w^T] = C_b_n ARW^2. A zero-rate update measures the same w (its noise is -w): keep
+  // E[dx (-w)^T] for it (the velocity's second-order share, g dt / 2 of this, is neglected).
+  const double arw2 = config_.process.gyro_arw_rad_per_rts * config_.process.gyro_arw_rad_per_rts;
+  gyro_noise_corr_.middleRows<3>(kAtt) = -arw2 * x_.nav.C_b_n;
   condition_covariance();
   return StepStatus::kOk;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "navgw/nav/earth.hpp"
 #include "navgw/nav/ekf.hpp"
 
 namespace navgw::nav {
@@ -36,7 +37,9 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   sigma(kMountPitch) = sigma(kMountYaw) = s.mount_rad;
   sigma(kBaroBias) = s.baro_bias_m;
   P_ = sigma.cwiseAbs2().asDiagonal();
+  if (initial.level_from_specific_force) correlate_level_with_accel_bias(initial.sigma_level_rad);
   dx_.setZero();
+  gyro_noise_corr_.setZero();
   ins_ = PrecisionNedIns(x_.nav);
   x_.nav = ins_.state();  // the mechanization's orthonormal attitude
   ins_stale_ = false;
@@ -46,10 +49,39 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   condition_covariance();
 }
 
-bool Ekf::fuse_scalar(double innovation, const EkfRow& H, double variance, double gate_sigma,
-                      double& ratio) noexcept {
+// Levelling at rest (Groves (2013) §5.6.2) finds the attitude that turns the bias-corrected mean specific
+// force f~ - b^ = f - dba into (0, 0, -g) in NED. With C^_b_n = (I + [dpsi x]) C_b_n (ekf.hpp) the
+// horizontal components of (I + [dpsi x]) (C_b_n f - C_b_n dba) = (0, 0, -g) + dpsi x (0, 0, -g) - C_b_n dba
+// vanish when
+//   dpsi_N = (C_b_n dba)_E / g,   dpsi_E = -(C_b_n dba)_N / g,   i.e. dpsi_NE = A dba,
+// so the level error is a linear function of the accelerometer bias error plus the noise of the mean. An
+// independent prior for both would let the filter believe that an observation of the apparent tilt
+// (dpsi_NE - A dba, all that ZUPT and levelling see at rest) halves each variance, where truly neither
+// changes: NEES above the chi-square band for roll, pitch and the horizontal biases until manoeuvres
+// separate them. The prior is therefore P_psi = A P_ba A^T + sigma_n^2 I, P_psi,ba = A P_ba, with sigma_n^2
+// the part of sigma_level^2 that the bias does not explain.
+void Ekf::correlate_level_with_accel_bias(double sigma_level_rad) noexcept {
+  const Vec3 g_n = gravity_n(x_.nav.pos);
+  const double g = std::max(g_n.norm(), 1.0);
+  Eigen::Matrix<double, 2, 3> A;
+  A.row(0) = x_.nav.C_b_n.row(1) / g;
+  A.row(1) = -x_.nav.C_b_n.row(0) / g;
+  const Mat3 P_ba = P_.block<3, 3>(kAccelBias, kAccelBias);
+  const Eigen::Matrix<double, 2, 3> P_psi_ba = A * P_ba;
+  const Eigen::Matrix2d P_bias_part = P_psi_ba * A.transpose();
+  const double noise_var = std::max(sigma_level_rad * sigma_level_rad - P_bias_part.trace() / 2.0, 0.0);
+  P_.block<2, 2>(kAtt, kAtt) = P_bias_part + noise_var * Eigen::Matrix2d::Identity();
+  P_.block<2, 3>(kAtt, kAccelBias) = P_psi_ba;
+  P_.block<3, 2>(kAccelBias, kAtt) = P_psi_ba.transpose();
+}
+
+bool Ekf::fuse_scalar(double innovation, const EkfRow& H, double variance, const EkfVector* noise_corr,
+                      double gate_sigma, double& ratio) noexcept {
   const EkfVector PHt = P_ * H.transpose();
-  const double S = H.dot(PHt) + variance;
+  // With a cross-covariance m = E[dx v] between the prior error and this measurement's noise (Simon (2006)
+  // §7.1, correlated process and measurement noise): cov(dx, y) = P H^T + m, S = H P H^T + R + 2 H m.
+  const double Hm = noise_corr != nullptr ? H.dot(*noise_corr) : 0.0;
+  const double S = H.dot(PHt) + variance + 2.0 * Hm;
   // The innovation against the errors already estimated in this epoch (sequential processing).
   const double y = innovation - H.dot(dx_);
   if (!(S > 0.0) || !std::isfinite(y)) {
@@ -58,7 +90,9 @@ bool Ekf::fuse_scalar(double innovation, const EkfRow& H, double variance, doubl
   }
   ratio = std::abs(y) / (std::sqrt(S) * gate_sigma);
   if (ratio > 1.0) return false;
-  const EkfVector K = PHt / S;
+  EkfVector K = PHt;
+  if (noise_corr != nullptr) K += *noise_corr;
+  K /= S;
   dx_ += K * y;
   // Joseph form, P+ = (I - K H) P (I - K H)^T + K R K^T, as two rank-one updates:
   // B = (I - K H) P = P - K (P H^T)^T, then P+ = B - (B H^T) K^T + R K K^T. Valid for any gain.
@@ -68,6 +102,15 @@ bool Ekf::fuse_scalar(double innovation, const EkfRow& H, double variance, doubl
   P_ = B;
   P_.noalias() -= BHt * K.transpose();
   P_.noalias() += variance * (K * K.transpose());
+  if (noise_corr != nullptr) {
+    // The posterior error (I - K H) dx - K v: minus (I - K H) m K^T and its transpose.
+    const EkfVector a = *noise_corr - K * Hm;
+    P_.noalias() -= a * K.transpose();
+    P_.noalias() -= K * a.transpose();
+  }
+  // Every update changes the error's correlation with the gyro noise still to be used by a zero-rate
+  // update of this epoch: E[dx+ v] = (I - K H) E[dx v].
+  gyro_noise_corr_.noalias() -= K * (H * gyro_noise_corr_);
   return true;
 }
 
@@ -80,12 +123,13 @@ void Ekf::reset_states(const EkfRow& H, int state, double innovation, double var
   P_.row(state).setZero();
   P_.col(state).setZero();
   P_(state, state) = variance / (h * h);
+  gyro_noise_corr_.row(state).setZero();
 }
 
 template <int M>
 UpdateResult Ekf::fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& innovation,
-                       const EkfJacobian<M>& H, const Eigen::Matrix<double, M, 1>& variance,
-                       int reset_state) noexcept {
+                       const EkfJacobian<M>& H, const Eigen::Matrix<double, M, 1>& variance, int reset_state,
+                       const Eigen::Matrix<double, kStateCount, M>* noise_corr) noexcept {
   UpdateResult result;
   if (!initialized_) return result;
   SensorHealth& health = health_[sensor_index(sensor)];
@@ -95,7 +139,10 @@ UpdateResult Ekf::fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& inno
   for (int i = 0; i < M; ++i) {
     double ratio = 0.0;
     const auto ui = static_cast<std::size_t>(i);
-    if (fuse_scalar(innovation(i), H.row(i), variance(i), gate.gate_sigma, ratio)) {
+    // A copy: fuse_scalar updates the correlations (noise_corr may be gyro_noise_corr_ itself).
+    const EkfVector corr = noise_corr != nullptr ? EkfVector(noise_corr->col(i)) : EkfVector::Zero();
+    if (fuse_scalar(innovation(i), H.row(i), variance(i), noise_corr != nullptr ? &corr : nullptr,
+                    gate.gate_sigma, ratio)) {
       ++result.fused;
       ++health.accepted;
     } else {
@@ -205,7 +252,10 @@ UpdateResult Ekf::update_zero_rate() noexcept {
   EkfJacobian<3> H;
   const Vec3 h = zero_rate_model(x_, context_, &H);
   const double s2 = config_.noise.zero_rate_radps * config_.noise.zero_rate_radps;
-  return fuse<3>(EkfSensor::kZeroRate, Vec3(-h), H, Vec3::Constant(s2), -1);
+  // The ZARU's noise is (minus) the white noise of the gyro output that the last prediction integrated into
+  // the attitude: the update must not count that sample twice (predict() keeps the correlation, and each
+  // scalar update, these three included, carries it forward for the components still to come).
+  return fuse<3>(EkfSensor::kZeroRate, Vec3(-h), H, Vec3::Constant(s2), -1, &gyro_noise_corr_);
 }
 
 UpdateResult Ekf::update_baro(double height_m) noexcept {

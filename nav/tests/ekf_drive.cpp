@@ -46,11 +46,31 @@ EkfConfig filter_config(const SimulatorConfig& sc, const DriveOptions& o) {
   c.initial.odo_scale = 0.03;
   c.initial.mount_rad = 0.01;
   c.initial.baro_bias_m = 3.0;
-  // The simulated wheels: 0.02 m/s noise per wheel, no side slip (the constraints hold to the roll motion).
-  c.noise.odometer_speed_mps = o.matched_models ? 0.015 : 0.05;
-  c.noise.nhc_lateral_mps = c.noise.nhc_vertical_mps = o.matched_models ? 0.005 : 0.02;
   const double dt = 1.0 / sc.imu.output_rate_hz;
-  c.noise.zero_rate_radps = 1.5 * sc.imu.gyro.noise_density / std::sqrt(dt);
+  if (o.matched_models) {
+    // Every measurement noise from the simulated sensor itself, so that the NEES tests the filter's models:
+    // the odometer speed is the mean of the two rear wheels' white noise; the simulated car has no side
+    // slip and no suspension travel, so the constraints are exact (1 mm/s stands for exact: a larger
+    // variance on an exact measurement leaves the true error below P, the NEES below the band); the
+    // simulated IMU does not vibrate, so the zero-rate update sees the gyro's white noise of one output
+    // (Groves (2013) §4.4.3: sigma = ARW / sqrt(dt)); the radii are constant (no scale random walk); the
+    // baro noise and its weather random walk in metres through the ISA pressure gradient at the start.
+    c.noise.odometer_speed_mps = sc.wheels.speed_noise_sigma_mps / std::sqrt(2.0);
+    c.noise.odometer_speed_rel = 0.0;
+    c.noise.nhc_lateral_mps = c.noise.nhc_vertical_mps = 0.001;
+    c.noise.zero_rate_radps = sc.imu.gyro.noise_density / std::sqrt(dt);
+    c.process.odo_scale_rw_per_rts = 0.0;
+    const double p_pa = isa_pressure_pa(test_drive(0.0).start.pos.h_m);
+    const double m_per_pa = isa_pressure_altitude_m(p_pa - 0.5) - isa_pressure_altitude_m(p_pa + 0.5);
+    c.noise.baro_height_m = sc.baro.noise_sigma_pa * m_per_pa;
+    c.process.baro_bias_rw_m_per_rts = sc.baro.weather_random_walk_pa_per_sqrt_s * m_per_pa;
+  } else {
+    // Realistic margins for what the simulation has and the filter does not model: 0.02 m/s noise per
+    // wheel plus individual tyre radius errors, body roll, vibration-free but scale-factor-laden gyros.
+    c.noise.odometer_speed_mps = 0.05;
+    c.noise.nhc_lateral_mps = c.noise.nhc_vertical_mps = 0.02;
+    c.noise.zero_rate_radps = 1.5 * sc.imu.gyro.noise_density / std::sqrt(dt);
+  }
   return c;
 }
 
@@ -128,6 +148,7 @@ class Driver {
     init.nav.C_b_n = dcm_from_euler(a.attitude);
     init.sigma_level_rad = a.sigma_level_rad;
     init.sigma_heading_rad = a.sigma_heading_rad;
+    init.level_from_specific_force = true;
     if (baro_height_m_) init.baro_bias_m = *baro_height_m_ - fix_->pos.h_m;
     ekf_.initialize(init);
   }
@@ -280,14 +301,24 @@ DriveResult run_drive(const DriveOptions& o) {
     }
     last_truth_t = t;
     const EkfState truth = truth_state(e.truth.nav, sim);
+    const double heading_error = wrap_pi(heading_of(x.nav.C_b_n) - heading_of(truth.nav.C_b_n));
+    const double height_error = x.nav.pos.h_m - truth.nav.pos.h_m;
+    if (t >= o.gnss_off_after_s) {
+      r.max_heading_error_after_gnss_rad =
+          std::max(r.max_heading_error_after_gnss_rad, std::abs(heading_error));
+      r.max_height_error_after_gnss_m = std::max(r.max_height_error_after_gnss_m, std::abs(height_error));
+    }
     if (next_nees < o.nees_times_s.size() && t >= o.nees_times_s[next_nees]) {
-      const Eigen::Matrix<double, 9, 1> dx = error_between(x, truth).head<9>();
-      const Eigen::Matrix<double, 9, 9> P = driver.ekf().covariance().topLeftCorner<9, 9>();
-      r.nees[next_nees++] = dx.dot(P.ldlt().solve(dx));
+      const EkfVector dx = error_between(x, truth);
+      const EkfMatrix& P = driver.ekf().covariance();
+      r.nees[next_nees++] = nees(dx, P, 0, 9);
+      r.nees_error.push_back(dx);
+      r.nees_covariance.push_back(P);
+      r.nees_speed_mps.push_back(e.truth.speed_mps);
     }
     r.final_horizontal_error_m = err;
-    r.final_heading_error_rad = wrap_pi(heading_of(x.nav.C_b_n) - heading_of(truth.nav.C_b_n));
-    r.final_height_error_m = x.nav.pos.h_m - truth.nav.pos.h_m;
+    r.final_heading_error_rad = heading_error;
+    r.final_height_error_m = height_error;
     r.odo_scale_truth = truth.odo_scale_error;
     const ImuErrorModel& m = sim.imu().switch_on_errors();
     r.gyro_bias_truth_radps =
@@ -303,6 +334,11 @@ DriveResult run_drive(const DriveOptions& o) {
   for (std::size_t i = 0; i < kEkfSensorCount; ++i)
     r.health[i] = f.health(static_cast<EkfSensor>(i));
   return r;
+}
+
+double nees(const EkfVector& dx, const EkfMatrix& P, int first, int count) {
+  const Eigen::VectorXd d = dx.segment(first, count);
+  return d.dot(P.block(first, first, count, count).ldlt().solve(d));
 }
 
 NeesBand nees_band_95(int dims, int runs) noexcept {

@@ -40,6 +40,8 @@ struct DriveResult {
   double distance_after_gnss_m = 0.0;  // path length since GNSS went off
   double max_horizontal_error_after_gnss_m = 0.0;
   double max_horizontal_error_with_gnss_m = 0.0;  // after the first 30 s of driving
+  double max_heading_error_after_gnss_rad = 0.0;  // largest |heading error| since GNSS went off
+  double max_height_error_after_gnss_m = 0.0;     // largest |height error| since GNSS went off
   double final_horizontal_error_m = 0.0;
   double final_heading_error_rad = 0.0;
   double final_height_error_m = 0.0;
@@ -52,6 +54,11 @@ struct DriveResult {
   Vec3 gyro_bias_estimate_radps = Vec3::Zero();
   Vec3 gyro_bias_sigma_radps = Vec3::Zero();
   std::vector<double> nees;  // one per DriveOptions::nees_times_s
+  // The whole error state (estimate minus truth) and the covariance at each of DriveOptions::nees_times_s,
+  // for the NEES of other blocks (calibration states).
+  std::vector<EkfVector> nees_error;
+  std::vector<EkfMatrix> nees_covariance;
+  std::vector<double> nees_speed_mps;  // the true speed at those times
   std::uint32_t flags = 0;
   std::array<SensorHealth, kEkfSensorCount> health{};
 };
@@ -73,6 +80,9 @@ struct RestResult {
                                      double heading_error_rad);
 
 [[nodiscard]] DriveResult run_drive(const DriveOptions& options);
+
+// Normalised estimation error squared of states [first, first + count): dx^T P^-1 dx over that block.
+[[nodiscard]] double nees(const EkfVector& dx, const EkfMatrix& P, int first, int count);
 
 // Two-sided 95 % band of the mean of `runs` NEES values of `dims` degrees of freedom each
 // (chi-square quantiles by the Wilson-Hilferty approximation).

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "ekf_drive.hpp"
+#include "navgw/nav/earth.hpp"
+#include "navgw/nav/rotation.hpp"
 
 namespace navgw::nav {
 namespace {
@@ -45,6 +47,39 @@ TEST(EkfAlignment, StationaryAlignmentLevelsToTheAccelBiasLimitAndObservesGyroBi
   }
   // AND the velocity stays at zero
   EXPECT_LT(r.state.nav.v_eb_n_mps.norm(), 0.01);
+}
+
+TEST(EkfAlignment, LevelledStartCorrelatesTiltWithTheAccelerometerBias) {
+  // GIVEN a filter levelled from the specific force while heading east (C_b_n = yaw 90 deg), accelerometer
+  // bias sigma 2e-3 m/s^2 and a level sigma of 5e-4 rad (more than the bias alone explains, 2e-4 rad)
+  EkfConfig config;
+  config.initial.accel_bias_mps2 = 2e-3;
+  Ekf ekf(config);
+  EkfInitialState init;
+  init.nav.pos = {48.0 * kDegToRad, 11.0 * kDegToRad, 500.0};
+  init.nav.C_b_n = dcm_from_euler({0.0, 0.0, 0.5 * kPi});
+  init.sigma_level_rad = 5e-4;
+  init.level_from_specific_force = true;
+  ekf.initialize(init);
+  const EkfMatrix& P = ekf.covariance();
+  const double g = gravity_n(init.nav.pos).norm();
+  const double pb = 2e-3 * 2e-3;
+  // THEN, body x pointing east and body y south, the NED tilt errors follow the bias as levelling makes
+  // them: dpsi_N = (C_b_n dba)_E / g = dba_x / g and dpsi_E = -(C_b_n dba)_N / g = dba_y / g
+  EXPECT_NEAR(P(kAtt, kAccelBias), pb / g, 1e-15);
+  EXPECT_NEAR(P(kAtt + 1, kAccelBias + 1), pb / g, 1e-15);
+  EXPECT_NEAR(P(kAtt, kAccelBias + 1), 0.0, 1e-15);
+  EXPECT_NEAR(P(kAtt + 1, kAccelBias), 0.0, 1e-15);
+  EXPECT_NEAR(P(kAtt, kAccelBias + 2), 0.0, 1e-15);
+  // AND the level variance stays the configured one, of which only the noise part is independent of the
+  // bias: var(dpsi_N - dba_x / g) = sigma_level^2 - sigma_b^2 / g^2
+  EXPECT_NEAR(P(kAtt, kAtt), 5e-4 * 5e-4, 1e-15);
+  const double independent =
+      P(kAtt, kAtt) - 2.0 * P(kAtt, kAccelBias) / g + P(kAccelBias, kAccelBias) / (g * g);
+  EXPECT_NEAR(independent, 5e-4 * 5e-4 - pb / (g * g), 1e-15);
+  // AND heading stays independent of the biases
+  EXPECT_EQ(P(kAtt + 2, kAccelBias), 0.0);
+  EXPECT_EQ(P(kAtt + 2, kAccelBias + 1), 0.0);
 }
 
 void print(const char* name, const DriveResult& r) {
@@ -89,34 +124,51 @@ TEST(EkfDrive, GnssThenDeadReckoningStaysBoundedAndCalibrates) {
 }
 
 TEST(EkfConsistency, MonteCarloNeesInsideTheChiSquareBand) {
-  // GIVEN 20 runs (seeds 100..119) of a drive whose sensor errors the filter models (matched_models), GNSS
-  // for 60 s of driving then off
-  constexpr int kRuns = 20;
+  // GIVEN 50 runs (seeds 100..149) of a drive whose sensor errors the filter models (matched_models: no
+  // scale factors, cross-coupling or g-sensitivity, white GNSS, every measurement noise from the simulated
+  // sensor), GNSS for the first 60 s of driving, then 100 s without (two stops, four turns, a hill)
+  constexpr int kRuns = 50;
   DriveOptions o;
   o.matched_models = true;
-  o.drive_duration_s = 120.0;
+  o.drive_duration_s = 160.0;
   o.gnss_off_after_s = kRestS + 60.0;
   o.bias_inflation = 1.0;
-  o.nees_times_s = {kRestS + 5.0, kRestS + 30.0, kRestS + 59.0, kRestS + 90.0, kRestS + 119.0};
-  std::vector<double> mean(o.nees_times_s.size(), 0.0);
+  // Evaluation times while driving: at a stop the simulated ZUPT is exact (no engine vibration), and an
+  // exact measurement fused with any variance > 0 leaves the true velocity error below P.
+  o.nees_times_s = {kRestS + 10.0,  kRestS + 30.0,  kRestS + 55.0,  kRestS + 65.0, kRestS + 90.0,
+                    kRestS + 110.0, kRestS + 125.0, kRestS + 150.0, kRestS + 159.0};
+  struct Block {
+    const char* name;
+    int first;
+    int count;
+  };
+  // Navigation states, and the calibration states as blocks of their own: the odometer scale factor
+  // (observed through GNSS, then fixed by nothing) and the gyro biases (observed at every stop by ZARU).
+  const std::vector<Block> blocks{{"position, velocity, attitude", kPos, 9},
+                                  {"odometer scale", kOdoScale, 1},
+                                  {"gyro bias", kGyroBias, 3}};
+  std::vector<std::vector<double>> mean(blocks.size(), std::vector<double>(o.nees_times_s.size(), 0.0));
   for (int run = 0; run < kRuns; ++run) {
     o.seed = 100 + static_cast<std::uint64_t>(run);
     const DriveResult r = test::run_drive(o);
-    for (std::size_t k = 0; k < mean.size(); ++k)
-      mean[k] += r.nees[k] / kRuns;
-  }
-  // THEN the mean NEES of position, velocity and attitude (9 states) lies in the 95 % band while GNSS aids
-  // the filter; without GNSS the filter is conservative (NEES ~6, below the band: the random-walk bias
-  // model grows the heading variance faster than the simulated biases drift) but never overconfident.
-  const test::NeesBand band = test::nees_band_95(9, kRuns);
-  for (std::size_t k = 0; k < mean.size(); ++k) {
-    const bool aided = o.nees_times_s[k] < o.gnss_off_after_s;
-    std::printf("t = %.0f s (%s): mean NEES %.2f (band %.2f .. %.2f)\n", o.nees_times_s[k],
-                aided ? "GNSS" : "no GNSS", mean[k], band.lower, band.upper);
-    if (aided) {
-      EXPECT_GT(mean[k], band.lower) << k;
+    for (std::size_t k = 0; k < o.nees_times_s.size(); ++k) {
+      ASSERT_GT(r.nees_speed_mps[k], 1.0) << "evaluation time " << o.nees_times_s[k] << " s is at a stop";
+      for (std::size_t b = 0; b < blocks.size(); ++b)
+        mean[b][k] +=
+            test::nees(r.nees_error[k], r.nees_covariance[k], blocks[b].first, blocks[b].count) / kRuns;
     }
-    EXPECT_LT(mean[k], band.upper) << k;
+  }
+  // THEN every block's mean NEES lies inside the two-sided 95 % band of its degrees of freedom at every
+  // evaluation time, with GNSS and without
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    const test::NeesBand band = test::nees_band_95(blocks[b].count, kRuns);
+    for (std::size_t k = 0; k < o.nees_times_s.size(); ++k) {
+      const bool aided = o.nees_times_s[k] < o.gnss_off_after_s;
+      std::printf("%s, t = %.0f s (%s): mean NEES %.2f (band %.2f .. %.2f)\n", blocks[b].name,
+                  o.nees_times_s[k], aided ? "GNSS" : "no GNSS", mean[b][k], band.lower, band.upper);
+      EXPECT_GT(mean[b][k], band.lower) << blocks[b].name << " at " << o.nees_times_s[k] << " s";
+      EXPECT_LT(mean[b][k], band.upper) << blocks[b].name << " at " << o.nees_times_s[k] << " s";
+    }
   }
 }
 

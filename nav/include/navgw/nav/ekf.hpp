@@ -300,6 +300,10 @@ struct EkfInitialState {
   double baro_bias_m = 0.0;
   double sigma_level_rad = 0.01;   // overrides EkfInitialSigma::level_rad
   double sigma_heading_rad = 0.1;  // overrides EkfInitialSigma::heading_rad
+  // Roll and pitch levelled from the mean specific force at rest (coarse_alignment()). The level error is
+  // then not independent of the accelerometer bias: it is the horizontal bias error over g (plus the noise
+  // of the mean), and initialize() starts P with that correlation (see Ekf::initialize).
+  bool level_from_specific_force = false;
 };
 
 class Ekf {
@@ -344,11 +348,14 @@ class Ekf {
 
  private:
   // One gated Joseph-form scalar update; returns false when gated out. Accumulates into dx_.
-  bool fuse_scalar(double innovation, const EkfRow& H, double variance, double gate_sigma,
-                   double& ratio) noexcept;
+  // noise_corr: the cross-covariance E[dx v] of the prior error with the measurement noise, or null.
+  bool fuse_scalar(double innovation, const EkfRow& H, double variance, const EkfVector* noise_corr,
+                   double gate_sigma, double& ratio) noexcept;
   template <int M>
   UpdateResult fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& innovation, const EkfJacobian<M>& H,
-                    const Eigen::Matrix<double, M, 1>& variance, int reset_state) noexcept;
+                    const Eigen::Matrix<double, M, 1>& variance, int reset_state,
+                    const Eigen::Matrix<double, ekf::kStateCount, M>* noise_corr = nullptr) noexcept;
+  void correlate_level_with_accel_bias(double sigma_level_rad) noexcept;
   void reset_states(const EkfRow& H, int state, double innovation, double variance) noexcept;
   void apply_feedback() noexcept;
   void condition_covariance() noexcept;
@@ -357,6 +364,10 @@ class Ekf {
   EkfState x_;
   EkfMatrix P_ = EkfMatrix::Identity();
   EkfVector dx_ = EkfVector::Zero();  // error estimate of the current epoch, fed back at its end
+  // E[dx v] of the error state with v = -w, w the white noise of the latest gyro output (body axes), which
+  // the last prediction integrated into the attitude and which a zero-rate update measures again.
+  Eigen::Matrix<double, ekf::kStateCount, 3> gyro_noise_corr_ =
+      Eigen::Matrix<double, ekf::kStateCount, 3>::Zero();
   PrecisionNedIns ins_;
   bool ins_stale_ = false;  // the mechanization must restart from x_.nav (after feedback)
   EkfContext context_;
