@@ -112,6 +112,24 @@ EkfVector process_noise_psd(const EkfProcessNoise& n) noexcept {
   return q;
 }
 
+UnestimatedImuNoise unestimated_imu_noise(const EkfProcessNoise& n, const Vec3& omega_eb_b_radps,
+                                          const Vec3& delta_f_b_mps2) noexcept {
+  UnestimatedImuNoise q;
+  if (!(n.manoeuvre_correlation_time_s > 0.0)) return q;
+  const double k = 2.0 * n.manoeuvre_correlation_time_s;
+  const Vec3 w2 = omega_eb_b_radps.cwiseAbs2();
+  const Vec3 f2 = delta_f_b_mps2.cwiseAbs2();
+  const double sg = n.gyro_scale_factor_sigma, cg = n.gyro_cross_coupling_sigma,
+               gg = n.gyro_g_sensitivity_sigma;
+  const double sa = n.accel_scale_factor_sigma, ca = n.accel_cross_coupling_sigma;
+  for (int i = 0; i < 3; ++i) {
+    // Row i of M u: the diagonal (scale factor) times u_i plus the off-diagonal (cross-coupling) terms.
+    q.attitude_psd_b(i) = k * (sg * sg * w2(i) + cg * cg * (w2.sum() - w2(i)) + gg * gg * f2.sum());
+    q.velocity_psd_b(i) = k * (sa * sa * f2(i) + ca * ca * (f2.sum() - f2(i)));
+  }
+  return q;
+}
+
 StepStatus Ekf::predict(const ImuIncrement& imu) noexcept {
   if (!std::isfinite(imu.dt_s) || !(imu.dt_s > 0.0)) {
     bad_imu_ = true;
@@ -150,6 +168,14 @@ StepStatus Ekf::predict(const ImuIncrement& imu) noexcept {
   // P+ = Phi P Phi^T + Q dt (Groves (2013) eq. 3.46 with the first-order discrete process noise).
   P_ = propagate_covariance(P_, F, dt);
   P_.diagonal() += process_noise_psd(config_.process) * dt;
+  // Resolved in NED: C_b_n diag(q_b) C_b_n^T.
+  const Vec3 omega_eb_b = context_.omega_ib_b_radps - x_.gyro_bias_radps -
+                          x_.nav.C_b_n.transpose() * omega_ie_n(x_.nav.pos.lat_rad);
+  const UnestimatedImuNoise u =
+      unestimated_imu_noise(config_.process, omega_eb_b, f_ib_b_mps2_ - f_reference_b_mps2_);
+  const Mat3& C = x_.nav.C_b_n;
+  P_.block<3, 3>(kAtt, kAtt).noalias() += C * (u.attitude_psd_b * dt).asDiagonal() * C.transpose();
+  P_.block<3, 3>(kVel, kVel).noalias() += C * (u.velocity_psd_b * dt).asDiagonal() * C.transpose();
   // The gyro output of this interval carries white noise w of variance ARW^2 / dt per axis; the attitude
   // error took C_b_n w dt of it (d(dpsi)/dt = -C_b_n dbg + C_b_n w, the rate error being w - dbg), so
   // E[dpsi w^T] = C_b_n ARW^2. A zero-rate update measures the same w (its noise is -w): keep

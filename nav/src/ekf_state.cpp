@@ -116,6 +116,11 @@ EkfProcessNoise process_noise_from_imu(const ImuSensorConfig& imu, double bias_i
   n.accel_bias_sigma_mps2 = k * imu.accel.bias_instability_sigma;
   n.accel_bias_tau_s = imu.accel.bias_correlation_time_s;
   n.accel_bias_rw_mps2_per_rts = k * imu.accel.bias_random_walk;
+  n.gyro_scale_factor_sigma = imu.gyro.scale_factor_sigma;
+  n.gyro_cross_coupling_sigma = imu.gyro.cross_coupling_sigma;
+  n.gyro_g_sensitivity_sigma = imu.gyro_g_sensitivity_sigma;
+  n.accel_scale_factor_sigma = imu.accel.scale_factor_sigma;
+  n.accel_cross_coupling_sigma = imu.accel.cross_coupling_sigma;
   return n;
 }
 

@@ -40,6 +40,7 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   if (initial.level_from_specific_force) correlate_level_with_accel_bias(initial.sigma_level_rad);
   dx_.setZero();
   gyro_noise_corr_.setZero();
+  f_reference_b_mps2_ = -(x_.nav.C_b_n.transpose() * gravity_n(x_.nav.pos));
   ins_ = PrecisionNedIns(x_.nav);
   x_.nav = ins_.state();  // the mechanization's orthonormal attitude
   ins_stale_ = false;

@@ -100,6 +100,19 @@ struct EkfProcessNoise {
   double odo_scale_rw_per_rts = 1.0e-5;  // tyre wear / pressure / load changes
   double mount_rw_rad_per_rts = 1.0e-6;  // the mounting is constant; keeps the states adaptive
   double baro_bias_rw_m_per_rts = 0.02;  // weather drift, ~1 m in 40 min
+  // IMU errors the filter has no states for (Groves (2013) §4.4.2, imu_model.hpp): scale factor and
+  // cross-coupling (dimensionless, per element) and the gyro g-sensitivity (rad/s per m/s^2, per element).
+  // The bias states absorb them at the specific force and rate of the alignment; away from it they add
+  // M (u - u_ref), which unestimated_imu_noise() turns into attitude and velocity process noise.
+  double gyro_scale_factor_sigma = 0.0;
+  double gyro_cross_coupling_sigma = 0.0;
+  double gyro_g_sensitivity_sigma = 0.0;
+  double accel_scale_factor_sigma = 0.0;
+  double accel_cross_coupling_sigma = 0.0;
+  // Correlation time T of the turn rate and acceleration: the white-noise model's variance 2 sigma^2 u^2 T D
+  // equals the true sigma^2 u^2 D^2 of a manoeuvre lasting D when T = D / 2; urban turns (90 deg at 20-60
+  // km/h) and accelerations last D ~ 5-10 s, so T = 3 s.
+  double manoeuvre_correlation_time_s = 3.0;
 };
 
 // Process noise and initial bias uncertainty matching a simulated IMU grade (sensor_sim.hpp): ARW/VRW from
@@ -255,6 +268,20 @@ struct EkfContext {
 [[nodiscard]] EkfMatrix propagate_covariance(const EkfMatrix& P, const EkfMatrix& F, double dt_s) noexcept;
 // Diagonal of the continuous process noise PSD Q (per state, units^2/s).
 [[nodiscard]] EkfVector process_noise_psd(const EkfProcessNoise& noise) noexcept;
+// Process noise of the unestimated scale-factor, cross-coupling and g-sensitivity errors (Groves (2013)
+// §14.2.6 accounts for unestimated IMU errors in the system noise). At an angular rate w.r.t. the Earth u
+// and a specific force change du from the alignment's (body frame) they add M u to the rate and specific
+// force: errors that last as long as the manoeuvre, not biases that persist after it (the bias states would
+// carry a turn's error into the straight after it). Each component is modelled as a Gauss-Markov process of
+// variance sigma^2 u^2 (per matrix element) and the manoeuvre correlation time T, whose white equivalent
+// for the integrated attitude and velocity errors has the PSD 2 sigma^2 u^2 T (body frame, per axis).
+struct UnestimatedImuNoise {
+  Vec3 attitude_psd_b = Vec3::Zero();  // rad^2/s
+  Vec3 velocity_psd_b = Vec3::Zero();  // (m/s)^2/s
+};
+[[nodiscard]] UnestimatedImuNoise unestimated_imu_noise(const EkfProcessNoise& noise,
+                                                        const Vec3& omega_eb_b_radps,
+                                                        const Vec3& delta_f_b_mps2) noexcept;
 
 // ---- Filter
 // ------------------------------------------------------------------------------------------------
@@ -372,6 +399,7 @@ class Ekf {
   bool ins_stale_ = false;  // the mechanization must restart from x_.nav (after feedback)
   EkfContext context_;
   Vec3 f_ib_b_mps2_ = Vec3::Zero();
+  Vec3 f_reference_b_mps2_ = Vec3::Zero();  // the specific force at rest at the initial attitude
   std::array<SensorHealth, kEkfSensorCount> health_{};
   bool initialized_ = false;
   bool bad_imu_ = false;
