@@ -123,6 +123,27 @@ TEST(EkfDrive, GnssThenDeadReckoningStaysBoundedAndCalibrates) {
   EXPECT_EQ(r.flags & kEkfNumericalFaults, 0U);
 }
 
+TEST(EkfDrive, ConsumerImuCalibratedForFiveMinutesHoldsTheGoalForFiveMoreWithoutGnss) {
+  // GIVEN a consumer IMU with its full error model (0.5 % scale factors and cross-coupling, 0.1 deg/s per
+  // g), 300 s of urban driving with GNSS, then 300 s without (seed 4: 2.0 % and 3.4 deg before the filter
+  // modelled the unestimated IMU errors; nav_ekf_accuracy measures 20 seeds)
+  DriveOptions o;
+  o.grade = ImuGrade::kConsumer;
+  o.seed = 4;
+  o.drive_duration_s = 600.0;
+  o.gnss_off_after_s = kRestS + 300.0;
+  const DriveResult r = test::run_drive(o);
+  print("consumer", r);
+  // THEN the fusion issue's consumer goal holds: at most 1.5 % of the distance driven without GNSS, with
+  // the heading within 3 deg, the baro height within 3 m, and the odometer scale inside its 3 sigma
+  EXPECT_GT(r.distance_after_gnss_m, 2500.0);
+  EXPECT_LT(r.max_horizontal_error_after_gnss_m, 0.015 * r.distance_after_gnss_m);
+  EXPECT_LT(r.max_heading_error_after_gnss_rad, 3.0 * kDegToRad);
+  EXPECT_LT(r.max_height_error_after_gnss_m, 3.0);
+  EXPECT_LT(std::abs(r.odo_scale_estimate - r.odo_scale_truth), 3.0 * r.odo_scale_sigma);
+  EXPECT_EQ(r.flags & kEkfNumericalFaults, 0U);
+}
+
 TEST(EkfConsistency, MonteCarloNeesInsideTheChiSquareBand) {
   // GIVEN 50 runs (seeds 100..149) of a drive whose sensor errors the filter models (matched_models: no
   // scale factors, cross-coupling or g-sensitivity, white GNSS, every measurement noise from the simulated
