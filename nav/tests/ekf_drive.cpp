@@ -65,8 +65,8 @@ EkfConfig filter_config(const SimulatorConfig& sc, const DriveOptions& o) {
     c.noise.baro_height_m = sc.baro.noise_sigma_pa * m_per_pa;
     c.process.baro_bias_rw_m_per_rts = sc.baro.weather_random_walk_pa_per_sqrt_s * m_per_pa;
   } else {
-    // Realistic margins for what the simulation has and the filter does not model: 0.02 m/s noise per
-    // wheel plus individual tyre radius errors, body roll, vibration-free but scale-factor-laden gyros.
+    // Margins as a real installation needs them: the odometer and constraints also carry the per-wheel
+    // radius differences and the body roll, the ZARU 1.5 x the white gyro noise for idle vibration.
     c.noise.odometer_speed_mps = 0.05;
     c.noise.nhc_lateral_mps = c.noise.nhc_vertical_mps = 0.02;
     c.noise.zero_rate_radps = 1.5 * sc.imu.gyro.noise_density / std::sqrt(dt);
