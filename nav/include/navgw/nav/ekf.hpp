@@ -23,10 +23,14 @@
 // the book's curvilinear form) rewritten for the NED-metre position error; the biases are first-order
 // Gauss-Markov processes (Groves §14.2.6) or random walks; the odometer scale, mounting angles and baro
 // bias are random walks. Phi = I + F dt (Groves §3.2.3) applied in second-order exact form
-// P+ = Phi P Phi^T + Q dt, with F's block sparsity exploited (ekf_predict.cpp).
+// P+ = Phi P Phi^T + Q dt, with F's block sparsity exploited (ekf_predict.cpp). Q also carries the IMU
+// errors without states (scale factors, cross-coupling, g-sensitivity) as attitude and velocity noise that
+// grows with the manoeuvre (unestimated_imu_noise).
 //
 // Measurement updates are sequences of scalar updates (all measurement noises here are uncorrelated
-// between components), each in the Joseph form P+ = (I - K H) P (I - K H)^T + K R K^T (Groves eq. 3.58),
+// between components), each in the Joseph form P+ = (I - K H) P (I - K H)^T + K R K^T (Groves eq. 3.58);
+// the zero-rate update, whose noise is the gyro sample the prediction has just integrated, uses its
+// correlation with the attitude error (Simon (2006) §7.1) instead of counting that sample twice.
 // each gated by its normalised innovation |y| / sqrt(H P H^T + R) (5 sigma default, 3 sigma for the
 // magnetometer). A sensor whose innovations fail the gate `reset_after_rejects` times in a row is reset
 // (GNSS position/velocity and baro by default: the observed state takes the measured value, PX4 EKF2's
@@ -117,8 +121,9 @@ struct EkfProcessNoise {
 
 // Process noise and initial bias uncertainty matching a simulated IMU grade (sensor_sim.hpp): ARW/VRW from
 // the noise densities, the Gauss-Markov part from the bias instability and correlation time, the random
-// walk as given. Each sigma gets `inflation` (>= 1) to cover unmodelled scale-factor and cross-coupling
-// errors, as filters are usually tuned (nav-notes: 10-20x the Allan instability for the bias).
+// walk as given, the scale-factor, cross-coupling and g-sensitivity sigmas for unestimated_imu_noise().
+// Each bias sigma gets `inflation` (>= 1) for the bias behaviour beyond the grade's nominal values, as
+// filters are usually tuned (nav-notes: 10-20x the Allan instability for the bias).
 [[nodiscard]] EkfProcessNoise process_noise_from_imu(const ImuSensorConfig& imu,
                                                      double bias_inflation) noexcept;
 
