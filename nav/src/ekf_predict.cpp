@@ -182,6 +182,7 @@ StepStatus Ekf::predict(const ImuIncrement& imu) noexcept {
   // E[dx (-w)^T] for it (the velocity's second-order share, g dt / 2 of this, is neglected).
   const double arw2 = config_.process.gyro_arw_rad_per_rts * config_.process.gyro_arw_rad_per_rts;
   gyro_noise_corr_.middleRows<3>(kAtt) = -arw2 * x_.nav.C_b_n;
+  gyro_noise_var_radps2_ = arw2 / dt;
   condition_covariance();
   return StepStatus::kOk;
 }

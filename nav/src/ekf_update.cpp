@@ -255,7 +255,11 @@ UpdateResult Ekf::update_zero_rate() noexcept {
   const double s2 = config_.noise.zero_rate_radps * config_.noise.zero_rate_radps;
   // The ZARU's noise is (minus) the white noise of the gyro output that the last prediction integrated into
   // the attitude: the update must not count that sample twice (predict() keeps the correlation, and each
-  // scalar update, these three included, carries it forward for the components still to come).
+  // scalar update, these three included, carries it forward for the components still to come). The shared
+  // part cannot exceed the configured variance: with R below the gyro's white-noise variance ARW^2 / dt
+  // (a configuration that contradicts the process noise) all of R is taken as gyro noise, scaling the
+  // correlation by R / (ARW^2 / dt), which keeps the joint covariance of error and noise positive.
+  if (s2 < gyro_noise_var_radps2_) gyro_noise_corr_ *= s2 / gyro_noise_var_radps2_;
   return fuse<3>(EkfSensor::kZeroRate, Vec3(-h), H, Vec3::Constant(s2), -1, &gyro_noise_corr_);
 }
 

@@ -82,6 +82,32 @@ TEST(EkfAlignment, LevelledStartCorrelatesTiltWithTheAccelerometerBias) {
   EXPECT_EQ(P(kAtt + 2, kAccelBias + 1), 0.0);
 }
 
+TEST(EkfAlignment, ZeroRateNoiseBelowTheGyroWhiteNoiseKeepsTheCovariancePositive) {
+  // GIVEN industrial process noise (ARW 0.1 deg/sqrt(h): 2.9e-4 rad/s per 10 ms output) and the default
+  // ZARU noise of 2e-4 rad/s, below that white noise, which the ZARU shares with the attitude
+  EkfConfig config;
+  config.process = process_noise_from_imu(imu_grade_config(ImuGrade::kIndustrial), 3.0);
+  ASSERT_LT(config.noise.zero_rate_radps, config.process.gyro_arw_rad_per_rts / std::sqrt(0.01));
+  Ekf ekf(config);
+  EkfInitialState init;
+  init.nav.pos = {48.0 * kDegToRad, 11.0 * kDegToRad, 500.0};
+  ekf.initialize(init);
+  const Vec3 w_ie_b = omega_ie_n(init.nav.pos.lat_rad);  // level, heading north: C_b_n = I
+  const Vec3 f_b = -gravity_n(init.nav.pos);
+  // WHEN it sits at rest for 60 s with ZUPT and ZARU at every 100 Hz step
+  for (int k = 1; k <= 6000; ++k) {
+    const double t = 0.01 * k;
+    (void)ekf.predict({t, 0.01, w_ie_b * 0.01, f_b * 0.01});
+    (void)ekf.update_zero_velocity();
+    (void)ekf.update_zero_rate();
+  }
+  // THEN no variance went non-positive (the correlation is limited to what R allows) and the gyro biases
+  // are observed
+  EXPECT_EQ(ekf.flags() & kEkfNumericalFaults, 0U);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_LT(ekf.sigmas()(kGyroBias + i), 2.0 * kDegPerHour) << i;
+}
+
 void print(const char* name, const DriveResult& r) {
   std::printf(
       "%s: after GNSS %.0f m, max horizontal error %.2f m (%.3f %%), with GNSS %.2f m; final heading error "

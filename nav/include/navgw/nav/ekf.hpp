@@ -400,6 +400,7 @@ class Ekf {
   // the last prediction integrated into the attitude and which a zero-rate update measures again.
   Eigen::Matrix<double, ekf::kStateCount, 3> gyro_noise_corr_ =
       Eigen::Matrix<double, ekf::kStateCount, 3>::Zero();
+  double gyro_noise_var_radps2_ = 0.0;  // ARW^2 / dt of that output
   PrecisionNedIns ins_;
   bool ins_stale_ = false;  // the mechanization must restart from x_.nav (after feedback)
   EkfContext context_;
