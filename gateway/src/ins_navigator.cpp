@@ -58,6 +58,7 @@ void InsNavigator::initialize(double t_s, const nav::StationaryStatus& rest) {
   init.nav.C_b_n = nav::dcm_from_euler(a.attitude);
   init.sigma_level_rad = a.sigma_level_rad;
   init.sigma_heading_rad = a.sigma_heading_rad;
+  init.level_from_specific_force = true;  // levelled at rest: the tilt error is the accel bias over g
   if (baro_height_m_) init.baro_bias_m = *baro_height_m_ - position.h_m;
   apply_calibration(config_.calibration, init);
   ekf_.initialize(init);

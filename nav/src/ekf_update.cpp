@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "navgw/nav/earth.hpp"
 #include "navgw/nav/ekf.hpp"
 
 namespace navgw::nav {
@@ -35,7 +36,10 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   sigma(kMountPitch) = sigma(kMountYaw) = s.mount_rad;
   sigma(kBaroBias) = s.baro_bias_m;
   P_ = sigma.cwiseAbs2().asDiagonal();
+  if (initial.level_from_specific_force) correlate_level_with_accel_bias(initial.sigma_level_rad);
   dx_.setZero();
+  gyro_noise_corr_.setZero();
+  f_reference_b_mps2_ = -(x_.nav.C_b_n.transpose() * gravity_n(x_.nav.pos));
   ins_ = PrecisionNedIns(x_.nav);
   x_.nav = ins_.state();  // the mechanization's orthonormal attitude
   ins_stale_ = false;
@@ -47,14 +51,40 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   condition_covariance();
 }
 
+// Levelling at rest (Groves (2013) §5.6.2) finds the attitude that turns the bias-corrected mean specific
+// force f~ - b^ = f - dba into (0, 0, -g) in NED. With C^_b_n = (I + [dpsi x]) C_b_n (ekf.hpp) the
+// horizontal components of (I + [dpsi x]) (C_b_n f - C_b_n dba) = (0, 0, -g) + dpsi x (0, 0, -g) - C_b_n dba
+// vanish when
+//   dpsi_N = (C_b_n dba)_E / g,   dpsi_E = -(C_b_n dba)_N / g,   i.e. dpsi_NE = A dba,
+// so the level error is a linear function of the accelerometer bias error plus the noise of the mean. An
+// independent prior for both would let the filter believe that an observation of the apparent tilt
+// (dpsi_NE - A dba, all that ZUPT and levelling see at rest) halves each variance, where truly neither
+// changes: NEES above the chi-square band for roll, pitch and the horizontal biases until manoeuvres
+// separate them. The prior is therefore P_psi = A P_ba A^T + sigma_n^2 I, P_psi,ba = A P_ba, with sigma_n^2
+// the part of sigma_level^2 that the bias does not explain.
+void Ekf::correlate_level_with_accel_bias(double sigma_level_rad) noexcept {
+  const Vec3 g_n = gravity_n(x_.nav.pos);
+  const double g = std::max(g_n.norm(), 1.0);
+  Eigen::Matrix<double, 2, 3> A;
+  A.row(0) = x_.nav.C_b_n.row(1) / g;
+  A.row(1) = -x_.nav.C_b_n.row(0) / g;
+  const Mat3 P_ba = P_.block<3, 3>(kAccelBias, kAccelBias);
+  const Eigen::Matrix<double, 2, 3> P_psi_ba = A * P_ba;
+  const Eigen::Matrix2d P_bias_part = P_psi_ba * A.transpose();
+  const double noise_var = std::max(sigma_level_rad * sigma_level_rad - P_bias_part.trace() / 2.0, 0.0);
+  P_.block<2, 2>(kAtt, kAtt) = P_bias_part + noise_var * Eigen::Matrix2d::Identity();
+  P_.block<2, 3>(kAtt, kAccelBias) = P_psi_ba;
+  P_.block<3, 2>(kAccelBias, kAtt) = P_psi_ba.transpose();
+}
+
 template <int M>
 UpdateResult Ekf::fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& innovation,
-                       const EkfJacobian<M>& H, const Eigen::Matrix<double, M, 1>& variance,
-                       int reset_state) noexcept {
+                       const EkfJacobian<M>& H, const Eigen::Matrix<double, M, 1>& variance, int reset_state,
+                       const Eigen::Matrix<double, kStateCount, M>* noise_corr) noexcept {
   if (!initialized_) return {};
-  const UpdateResult result =
-      kalman::fuse<kStateCount, M>(P_, dx_, health_[sensor_index(sensor)],
-                                   config_.gates[sensor_index(sensor)], innovation, H, variance, reset_state);
+  const UpdateResult result = kalman::fuse<kStateCount, M, 3>(
+      P_, dx_, health_[sensor_index(sensor)], config_.gates[sensor_index(sensor)], innovation, H, variance,
+      reset_state, noise_corr, &gyro_noise_corr_);
   apply_feedback();
   return result;
 }
@@ -129,7 +159,14 @@ UpdateResult Ekf::update_zero_rate() noexcept {
   EkfJacobian<3> H;
   const Vec3 h = zero_rate_model(x_, context_, &H);
   const double s2 = config_.noise.zero_rate_radps * config_.noise.zero_rate_radps;
-  return fuse<3>(EkfSensor::kZeroRate, Vec3(-h), H, Vec3::Constant(s2), -1);
+  // The ZARU's noise is (minus) the white noise of the gyro output that the last prediction integrated into
+  // the attitude: the update must not count that sample twice (predict() keeps the correlation, and each
+  // scalar update, these three included, carries it forward for the components still to come). The shared
+  // part cannot exceed the configured variance: with R below the gyro's white-noise variance ARW^2 / dt
+  // (a configuration that contradicts the process noise) all of R is taken as gyro noise, scaling the
+  // correlation by R / (ARW^2 / dt), which keeps the joint covariance of error and noise positive.
+  if (s2 < gyro_noise_var_radps2_) gyro_noise_corr_ *= s2 / gyro_noise_var_radps2_;
+  return fuse<3>(EkfSensor::kZeroRate, Vec3(-h), H, Vec3::Constant(s2), -1, &gyro_noise_corr_);
 }
 
 UpdateResult Ekf::update_baro(double height_m) noexcept {

@@ -23,10 +23,14 @@
 // the book's curvilinear form) rewritten for the NED-metre position error; the biases are first-order
 // Gauss-Markov processes (Groves §14.2.6) or random walks; the odometer scale, mounting angles and baro
 // bias are random walks. Phi = I + F dt (Groves §3.2.3) applied in second-order exact form
-// P+ = Phi P Phi^T + Q dt, with F's block sparsity exploited (ekf_predict.cpp).
+// P+ = Phi P Phi^T + Q dt, with F's block sparsity exploited (ekf_predict.cpp). Q also carries the IMU
+// errors without states (scale factors, cross-coupling, g-sensitivity) as attitude and velocity noise that
+// grows with the manoeuvre (unestimated_imu_noise).
 //
 // Measurement updates are sequences of scalar updates (all measurement noises here are uncorrelated
-// between components), each in the Joseph form P+ = (I - K H) P (I - K H)^T + K R K^T (Groves eq. 3.58),
+// between components), each in the Joseph form P+ = (I - K H) P (I - K H)^T + K R K^T (Groves eq. 3.58);
+// the zero-rate update, whose noise is the gyro sample the prediction has just integrated, uses its
+// correlation with the attitude error (Simon (2006) §7.1) instead of counting that sample twice.
 // each gated by its normalised innovation |y| / sqrt(H P H^T + R) (5 sigma default, 3 sigma for the
 // magnetometer). A sensor whose innovations fail the gate `reset_after_rejects` times in a row is reset
 // (GNSS position/velocity and baro by default: the observed state takes the measured value, PX4 EKF2's
@@ -103,12 +107,26 @@ struct EkfProcessNoise {
   double odo_scale_rw_per_rts = 1.0e-5;  // tyre wear / pressure / load changes
   double mount_rw_rad_per_rts = 1.0e-6;  // the mounting is constant; keeps the states adaptive
   double baro_bias_rw_m_per_rts = 0.02;  // weather drift, ~1 m in 40 min
+  // IMU errors the filter has no states for (Groves (2013) §4.4.2, imu_model.hpp): scale factor and
+  // cross-coupling (dimensionless, per element) and the gyro g-sensitivity (rad/s per m/s^2, per element).
+  // The bias states absorb them at the specific force and rate of the alignment; away from it they add
+  // M (u - u_ref), which unestimated_imu_noise() turns into attitude and velocity process noise.
+  double gyro_scale_factor_sigma = 0.0;
+  double gyro_cross_coupling_sigma = 0.0;
+  double gyro_g_sensitivity_sigma = 0.0;
+  double accel_scale_factor_sigma = 0.0;
+  double accel_cross_coupling_sigma = 0.0;
+  // Correlation time T of the turn rate and acceleration: the white-noise model's variance 2 sigma^2 u^2 T D
+  // equals the true sigma^2 u^2 D^2 of a manoeuvre lasting D when T = D / 2; urban turns (90 deg at 20-60
+  // km/h) and accelerations last D ~ 5-10 s, so T = 3 s.
+  double manoeuvre_correlation_time_s = 3.0;
 };
 
 // Process noise and initial bias uncertainty matching a simulated IMU grade (sensor_sim.hpp): ARW/VRW from
 // the noise densities, the Gauss-Markov part from the bias instability and correlation time, the random
-// walk as given. Each sigma gets `inflation` (>= 1) to cover unmodelled scale-factor and cross-coupling
-// errors, as filters are usually tuned (nav-notes: 10-20x the Allan instability for the bias).
+// walk as given, the scale-factor, cross-coupling and g-sensitivity sigmas for unestimated_imu_noise().
+// Each bias sigma gets `inflation` (>= 1) for the bias behaviour beyond the grade's nominal values, as
+// filters are usually tuned (nav-notes: 10-20x the Allan instability for the bias).
 [[nodiscard]] EkfProcessNoise process_noise_from_imu(const ImuSensorConfig& imu,
                                                      double bias_inflation) noexcept;
 
@@ -273,6 +291,20 @@ struct EkfContext {
 [[nodiscard]] EkfMatrix propagate_covariance(const EkfMatrix& P, const EkfMatrix& F, double dt_s) noexcept;
 // Diagonal of the continuous process noise PSD Q (per state, units^2/s).
 [[nodiscard]] EkfVector process_noise_psd(const EkfProcessNoise& noise) noexcept;
+// Process noise of the unestimated scale-factor, cross-coupling and g-sensitivity errors (Groves (2013)
+// §14.2.6 accounts for unestimated IMU errors in the system noise). At an angular rate w.r.t. the Earth u
+// and a specific force change du from the alignment's (body frame) they add M u to the rate and specific
+// force: errors that last as long as the manoeuvre, not biases that persist after it (the bias states would
+// carry a turn's error into the straight after it). Each component is modelled as a Gauss-Markov process of
+// variance sigma^2 u^2 (per matrix element) and the manoeuvre correlation time T, whose white equivalent
+// for the integrated attitude and velocity errors has the PSD 2 sigma^2 u^2 T (body frame, per axis).
+struct UnestimatedImuNoise {
+  Vec3 attitude_psd_b = Vec3::Zero();  // rad^2/s
+  Vec3 velocity_psd_b = Vec3::Zero();  // (m/s)^2/s
+};
+[[nodiscard]] UnestimatedImuNoise unestimated_imu_noise(const EkfProcessNoise& noise,
+                                                        const Vec3& omega_eb_b_radps,
+                                                        const Vec3& delta_f_b_mps2) noexcept;
 
 // ---- Filter
 // ------------------------------------------------------------------------------------------------
@@ -302,6 +334,10 @@ struct EkfInitialState {
   double baro_bias_m = 0.0;
   double sigma_level_rad = 0.01;   // overrides EkfInitialSigma::level_rad
   double sigma_heading_rad = 0.1;  // overrides EkfInitialSigma::heading_rad
+  // Roll and pitch levelled from the mean specific force at rest (coarse_alignment()). The level error is
+  // then not independent of the accelerometer bias: it is the horizontal bias error over g (plus the noise
+  // of the mean), and initialize() starts P with that correlation (see Ekf::initialize).
+  bool level_from_specific_force = false;
 };
 
 class Ekf {
@@ -348,10 +384,14 @@ class Ekf {
   }
 
  private:
-  // One gated measurement epoch (kalman.hpp) accumulated into dx_, then fed back.
+  // One gated measurement epoch (kalman.hpp) accumulated into dx_, then fed back. noise_corr: the
+  // cross-covariance E[dx v] of the prior error with each component's measurement noise, or null; the
+  // filter's own correlation with the current gyro noise (gyro_noise_corr_) follows every update.
   template <int M>
   UpdateResult fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& innovation, const EkfJacobian<M>& H,
-                    const Eigen::Matrix<double, M, 1>& variance, int reset_state) noexcept;
+                    const Eigen::Matrix<double, M, 1>& variance, int reset_state,
+                    const Eigen::Matrix<double, ekf::kStateCount, M>* noise_corr = nullptr) noexcept;
+  void correlate_level_with_accel_bias(double sigma_level_rad) noexcept;
   void apply_feedback() noexcept;
   void condition_covariance() noexcept;
   void add_clipping_noise(const ImuIncrement& imu) noexcept;
@@ -360,10 +400,16 @@ class Ekf {
   EkfState x_;
   EkfMatrix P_ = EkfMatrix::Identity();
   EkfVector dx_ = EkfVector::Zero();  // error estimate of the current epoch, fed back at its end
+  // E[dx v] of the error state with v = -w, w the white noise of the latest gyro output (body axes), which
+  // the last prediction integrated into the attitude and which a zero-rate update measures again.
+  Eigen::Matrix<double, ekf::kStateCount, 3> gyro_noise_corr_ =
+      Eigen::Matrix<double, ekf::kStateCount, 3>::Zero();
+  double gyro_noise_var_radps2_ = 0.0;  // ARW^2 / dt of that output
   PrecisionNedIns ins_;
   bool ins_stale_ = false;  // the mechanization must restart from x_.nav (after feedback)
   EkfContext context_;
   Vec3 f_ib_b_mps2_ = Vec3::Zero();
+  Vec3 f_reference_b_mps2_ = Vec3::Zero();  // the specific force at rest at the initial attitude
   std::array<SensorHealth, kEkfSensorCount> health_{};
   bool initialized_ = false;
   bool bad_imu_ = false;

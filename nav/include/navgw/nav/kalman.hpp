@@ -52,12 +52,19 @@ template <int N>
 using Row = Eigen::Matrix<double, 1, N>;
 
 // One gated scalar update of (P, dx); `ratio` receives |y| / sqrt(S) / gate_sigma. Returns false (and
-// leaves P and dx unchanged) when gated out or when S or y is not finite and positive.
-template <int N>
+// leaves everything unchanged) when gated out or when S or y is not finite and positive.
+// noise_corr (optional): the cross-covariance m = E[dx v] between the prior error and this measurement's
+// noise, for a measurement whose noise the prediction has already used (Simon (2006) §7.1, correlated
+// process and measurement noise): cov(dx, y) = P H^T + m, S = H P H^T + R + 2 H m.
+// tracked (optional): a cross-covariance E[dx w] of the error with C noise terms that later measurements
+// will reuse; every update maps it to E[dx+ w] = (I - K H) E[dx w].
+template <int N, int C = 1>
 bool fuse_scalar(Matrix<N>& P, Vector<N>& dx, double innovation, const Row<N>& H, double variance,
-                 double gate_sigma, double& ratio) noexcept {
+                 double gate_sigma, double& ratio, const Vector<N>* noise_corr = nullptr,
+                 Eigen::Matrix<double, N, C>* tracked = nullptr) noexcept {
   const Vector<N> PHt = P * H.transpose();
-  const double S = H.dot(PHt) + variance;
+  const double Hm = noise_corr != nullptr ? H.dot(*noise_corr) : 0.0;
+  const double S = H.dot(PHt) + variance + 2.0 * Hm;
   const double y = innovation - H.dot(dx);
   if (!(S > 0.0) || !std::isfinite(y)) {
     ratio = std::numeric_limits<double>::infinity();
@@ -65,7 +72,9 @@ bool fuse_scalar(Matrix<N>& P, Vector<N>& dx, double innovation, const Row<N>& H
   }
   ratio = std::abs(y) / (std::sqrt(S) * gate_sigma);
   if (ratio > 1.0) return false;
-  const Vector<N> K = PHt / S;
+  Vector<N> K = PHt;
+  if (noise_corr != nullptr) K += *noise_corr;
+  K /= S;
   dx += K * y;
   // Joseph form as two rank-one updates: B = (I - K H) P = P - K (P H^T)^T, then
   // P+ = B - (B H^T) K^T + R K K^T.
@@ -75,35 +84,49 @@ bool fuse_scalar(Matrix<N>& P, Vector<N>& dx, double innovation, const Row<N>& H
   P = B;
   P.noalias() -= BHt * K.transpose();
   P.noalias() += variance * (K * K.transpose());
+  if (noise_corr != nullptr) {
+    // The posterior error (I - K H) dx - K v: minus (I - K H) m K^T and its transpose.
+    const Vector<N> a = *noise_corr - K * Hm;
+    P.noalias() -= a * K.transpose();
+    P.noalias() -= K * a.transpose();
+  }
+  if (tracked != nullptr) tracked->noalias() -= K * (H * *tracked);
   return true;
 }
 
 // Reset of `state` to the measurement: the error estimate absorbs the whole innovation, and its
-// uncertainty becomes the measurement's, uncorrelated with the rest.
-template <int N>
-void reset_state(Matrix<N>& P, Vector<N>& dx, const Row<N>& H, int state, double innovation,
-                 double variance) noexcept {
+// uncertainty becomes the measurement's, uncorrelated with the rest (and with any tracked noise).
+template <int N, int C = 1>
+void reset_state(Matrix<N>& P, Vector<N>& dx, const Row<N>& H, int state, double innovation, double variance,
+                 Eigen::Matrix<double, N, C>* tracked = nullptr) noexcept {
   const double y = innovation - H.dot(dx);
   const double h = H(state);
   dx(state) += y / h;
   P.row(state).setZero();
   P.col(state).setZero();
   P(state, state) = variance / (h * h);
+  if (tracked != nullptr) tracked->row(state).setZero();
 }
 
 // One measurement epoch of M uncorrelated components, each gated on its own; `reset_first` >= 0 names the
 // state that component 0 resets (component i resets reset_first + i) once the gate has rejected
-// `gate.reset_after_rejects` epochs in a row.
-template <int N, int M>
+// `gate.reset_after_rejects` epochs in a row. noise_corr (column i for component i) and tracked as in
+// fuse_scalar; noise_corr may alias tracked (each column is read when its component is fused).
+template <int N, int M, int C = 1>
 UpdateResult fuse(Matrix<N>& P, Vector<N>& dx, SensorHealth& health, const SensorGate& gate,
                   const Vector<M>& innovation, const Eigen::Matrix<double, M, N>& H,
-                  const Vector<M>& variance, int reset_first) noexcept {
+                  const Vector<M>& variance, int reset_first,
+                  const Eigen::Matrix<double, N, M>* noise_corr = nullptr,
+                  Eigen::Matrix<double, N, C>* tracked = nullptr) noexcept {
   UpdateResult result;
   std::array<bool, static_cast<std::size_t>(M)> rejected{};
   double max_ratio = 0.0;
   for (int i = 0; i < M; ++i) {
     double ratio = 0.0;
-    if (fuse_scalar<N>(P, dx, innovation(i), H.row(i), variance(i), gate.gate_sigma, ratio)) {
+    // A copy: the update changes `tracked`, which noise_corr may be.
+    const Vector<N> corr = noise_corr != nullptr ? Vector<N>(noise_corr->col(i)) : Vector<N>::Zero();
+    if (fuse_scalar<N, C>(P, dx, innovation(i), H.row(i), variance(i), gate.gate_sigma, ratio,
+                          noise_corr != nullptr ? &corr : nullptr, tracked)) {
       ++result.fused;
       ++health.accepted;
     } else {
@@ -120,7 +143,7 @@ UpdateResult fuse(Matrix<N>& P, Vector<N>& dx, SensorHealth& health, const Senso
       health.consecutive_rejects >= gate.reset_after_rejects) {
     for (int i = 0; i < M; ++i) {
       if (rejected[static_cast<std::size_t>(i)])
-        reset_state<N>(P, dx, H.row(i), reset_first + i, innovation(i), variance(i));
+        reset_state<N, C>(P, dx, H.row(i), reset_first + i, innovation(i), variance(i), tracked);
     }
     health.consecutive_rejects = 0;
     ++health.resets;
