@@ -18,6 +18,7 @@ constexpr double kAlignedTiltSigmaRad = 0.005;  // fine levelling done (0.3 deg)
 // i.e. ~0.3 rad of apparent tilt, but typically < 0.5 m/s^2 on a cruise), so the levelling is coarse.
 constexpr double kInMotionLevelSigmaRad = 0.05;
 constexpr double kInMotionMaxFixAgeS = 0.5;  // the GNSS velocity must describe the current motion
+constexpr double kZuptIntervalS = 0.02;      // zero-velocity / zero-rate updates at most at 50 Hz
 
 // A stored calibration is the filter's best start; the prior sigmas stay, as tyres, load or the
 // mounting may have changed since.
@@ -106,8 +107,14 @@ void InsNavigator::on_imu(const nav::ImuSample& sample) {
   (void)ekf_.predict(nav::to_increment(sample, t_prev));
   events_ = static_cast<std::uint8_t>(events_ & ~(kZuptActive | kZaruActive));
   if (stationary_) {
-    (void)ekf_.update_zero_velocity();
-    (void)ekf_.update_zero_rate();
+    // At most every kZuptIntervalS: consecutive IMU intervals at rest share their vibration, so fusing
+    // every one of a fast IMU's samples as independent evidence would overstate it, at six scalar
+    // updates per sample.
+    if (sample.t_s - last_zupt_t_s_ >= kZuptIntervalS * (1.0 - 1e-6)) {
+      (void)ekf_.update_zero_velocity();
+      (void)ekf_.update_zero_rate();
+      last_zupt_t_s_ = sample.t_s;
+    }
     events_ |= kZuptActive | kZaruActive;
   } else {
     moved_ = true;

@@ -16,10 +16,12 @@ using NavRows = Eigen::Matrix<double, kNavRows, kStateCount>;
 // F.topRows<9>() * X with F's block pattern (see error_dynamics).
 NavRows nav_rows_times(const EkfMatrix& F, const EkfMatrix& X) noexcept {
   NavRows out;
-  out.middleRows<3>(kPos).noalias() = F.block<3, 6>(kPos, kPos) * X.topRows<6>();
-  out.middleRows<3>(kVel).noalias() = F.block<3, 9>(kVel, kPos) * X.topRows<9>();
-  out.middleRows<3>(kVel).noalias() += F.block<3, 3>(kVel, kAccelBias) * X.middleRows<3>(kAccelBias);
-  out.middleRows<3>(kAtt).noalias() = F.block<3, 12>(kAtt, kPos) * X.topRows<12>();
+  // Coefficient-based products: for these small fixed sizes Eigen's default (blocked GEMM with packing)
+  // costs more than the arithmetic.
+  out.middleRows<3>(kPos).noalias() = F.block<3, 6>(kPos, kPos).lazyProduct(X.topRows<6>());
+  out.middleRows<3>(kVel).noalias() = F.block<3, 9>(kVel, kPos).lazyProduct(X.topRows<9>());
+  out.middleRows<3>(kVel).noalias() += F.block<3, 3>(kVel, kAccelBias).lazyProduct(X.middleRows<3>(kAccelBias));
+  out.middleRows<3>(kAtt).noalias() = F.block<3, 12>(kAtt, kPos).lazyProduct(X.topRows<12>());
   return out;
 }
 

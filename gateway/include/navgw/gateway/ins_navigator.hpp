@@ -70,6 +70,7 @@ class InsNavigator final : public Navigator {
   nav::Gear gear_ = nav::Gear::kUnknown;
   std::optional<double> steering_rad_;
   double last_imu_t_s_ = -1.0;
+  double last_zupt_t_s_ = -1e9;
   bool stationary_ = false;
   bool moved_ = false;
   std::optional<nav::Geodetic> fix_;
