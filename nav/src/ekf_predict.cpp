@@ -20,7 +20,8 @@ NavRows nav_rows_times(const EkfMatrix& F, const EkfMatrix& X) noexcept {
   // costs more than the arithmetic.
   out.middleRows<3>(kPos).noalias() = F.block<3, 6>(kPos, kPos).lazyProduct(X.topRows<6>());
   out.middleRows<3>(kVel).noalias() = F.block<3, 9>(kVel, kPos).lazyProduct(X.topRows<9>());
-  out.middleRows<3>(kVel).noalias() += F.block<3, 3>(kVel, kAccelBias).lazyProduct(X.middleRows<3>(kAccelBias));
+  out.middleRows<3>(kVel).noalias() +=
+      F.block<3, 3>(kVel, kAccelBias).lazyProduct(X.middleRows<3>(kAccelBias));
   out.middleRows<3>(kAtt).noalias() = F.block<3, 12>(kAtt, kPos).lazyProduct(X.topRows<12>());
   return out;
 }
