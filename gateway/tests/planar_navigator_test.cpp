@@ -197,7 +197,7 @@ std::string rav4_config(const std::string& shared_data) {
 // GIVEN the real RAV4 segment with the car's wheel speeds and ESC yaw rate (offset ~0.4 deg/s) and the
 // phone's GNSS as CAN frames (docs/examples/rav4_phone_imu.sh), GNSS used for the first 20 s only,
 // WHEN replayed with the planar filter, THEN the final horizontal error is below the fusion issue's goal
-// of 0.3 % of the 1.01 km (measured 0.195 %, docs/accuracy.md; dead reckoning without GNSS: 7.3 %).
+// of 0.3 % of the 1.01 km (measured 0.193 %, docs/accuracy.md; dead reckoning without GNSS: 7.3 %).
 TEST(PlanarNavigator, Rav4SegmentWithTwentySecondsOfGnssEndsWithinPointThreePercent) {
   const std::string shared = NAVGW_SHARED_DATA;
   const std::filesystem::path build = std::filesystem::path(NAVGW_BINARY).parent_path().parent_path();
