@@ -53,24 +53,15 @@ double DeadReckoningNavigator::bias_sigma_radps() const noexcept {
 }
 
 void DeadReckoningNavigator::on_wheels(const WheelSample& sample) {
-  nav::OdometryInput in;
-  in.t_s = sample.t_s;
-  in.gear = gear_;
-  bool any_backwards = false;
-  for (std::size_t i = 0; i < nav::kWheelCount; ++i) {
-    in.wheel_valid[i] = sample.valid[i];
-    in.wheel_ticks[i] = sample.ticks[i];
-    const bool backwards = sample.backwards[i].value_or(false);
-    any_backwards = any_backwards || backwards;
-    in.wheel_speed[i] = sample.speed[i] * config_.speed_scale * (backwards ? -1.0 : 1.0);
-  }
+  nav::OdometryInput in = odometry_input(sample, config_.speed_scale, gear_, steering_rad_);
+  const bool any_backwards = std::any_of(sample.backwards.begin(), sample.backwards.end(),
+                                         [](const std::optional<bool>& b) { return b.value_or(false); });
   // Direction signals on a magnitude input decide the sign the gear would otherwise give.
   if (any_backwards && config_.odometry.sign == nav::SpeedSign::kMagnitudeWithGear &&
       config_.odometry.input == nav::WheelInputKind::kTickCounter) {
     in.gear = nav::Gear::kReverse;
   }
   if (config_.rate_source != RateSource::kNone) in.yaw_rate_radps = omega_radps_.z();
-  in.steering_angle_rad = steering_rad_;
   if (config_.rate_source != RateSource::kNone) {
     in.specific_force_x_mps2 = f_mps2_.x();
     if (levelled_) in.pitch_rad = level_.pitch_rad;
@@ -81,8 +72,7 @@ void DeadReckoningNavigator::on_wheels(const WheelSample& sample) {
   have_odo_ = out.usable();
   odo_t_s_ = sample.t_s;
   if (have_odo_) used_.mark(kSensorWheels, sample.t_s);
-  events_ =
-      static_cast<std::uint8_t>((events_ & ~kWheelSlip) | (out.trusted() || !out.usable() ? 0 : kWheelSlip));
+  set_event(events_, kWheelSlip, out.usable() && !out.trusted());
   if (config_.rate_source == RateSource::kNone) step_dr(sample.t_s, std::nullopt, std::nullopt);
 }
 
@@ -165,8 +155,7 @@ void DeadReckoningNavigator::rate_sample(double t_s, const nav::Vec3& omega_radp
   // ZARU: at rest the heading holds; feed the rate a perfect gyro would measure.
   omega_radps_ = stationary ? earth_b : nav::Vec3(omega_radps - gyro_bias_radps_);
   if (!full_triad) omega_radps_.x() = omega_radps_.y() = 0.0;
-  events_ = static_cast<std::uint8_t>((events_ & ~(kZuptActive | kZaruActive)) |
-                                      (stationary ? (kZuptActive | kZaruActive) : 0));
+  set_event(events_, kZuptActive | kZaruActive, stationary);
   if (full_triad) {
     step_dr(t_s, omega_radps_, std::nullopt);
   } else {

@@ -39,7 +39,7 @@ InsNavigator::InsNavigator(const InsNavigatorConfig& config)
       odometer_(config.odometry) {}
 
 void InsNavigator::note(const nav::UpdateResult& r, std::uint8_t rejected_event) {
-  events_ = static_cast<std::uint8_t>((events_ & ~rejected_event) | (r.rejected > 0 ? rejected_event : 0));
+  set_event(events_, rejected_event, r.rejected > 0);
 }
 
 void InsNavigator::initialize(double t_s, const nav::StationaryStatus& rest) {
@@ -105,7 +105,7 @@ void InsNavigator::on_imu(const nav::ImuSample& sample) {
     return;
   }
   (void)ekf_.predict(nav::to_increment(sample, t_prev));
-  events_ = static_cast<std::uint8_t>(events_ & ~(kZuptActive | kZaruActive));
+  set_event(events_, kZuptActive | kZaruActive, false);
   if (stationary_) {
     // At most every kZuptIntervalS: consecutive IMU intervals at rest share their vibration, so fusing
     // every one of a fast IMU's samples as independent evidence would overstate it, at six scalar
@@ -126,16 +126,7 @@ void InsNavigator::on_esc(const EscSample& sample) {
 }
 
 void InsNavigator::on_wheels(const WheelSample& sample) {
-  nav::OdometryInput in;
-  in.t_s = sample.t_s;
-  in.gear = gear_;
-  for (std::size_t i = 0; i < nav::kWheelCount; ++i) {
-    in.wheel_valid[i] = sample.valid[i];
-    in.wheel_ticks[i] = sample.ticks[i];
-    const bool backwards = sample.backwards[i].value_or(false);
-    in.wheel_speed[i] = sample.speed[i] * config_.speed_scale * (backwards ? -1.0 : 1.0);
-  }
-  in.steering_angle_rad = steering_rad_;
+  nav::OdometryInput in = odometry_input(sample, config_.speed_scale, gear_, steering_rad_);
   if (ekf_.initialized()) {
     const nav::Mat3 C_b_v = ekf_.C_b_v();
     in.yaw_rate_radps = (C_b_v * ekf_.omega_ib_b_radps()).z();
@@ -153,7 +144,7 @@ void InsNavigator::on_wheels(const WheelSample& sample) {
   if (have_odo_) distance_m_ += out.distance_m;
   last_wheel_t_s_ = sample.t_s;
   const bool slip = out.usable() && !out.trusted();
-  events_ = static_cast<std::uint8_t>((events_ & ~kWheelSlip) | (slip ? kWheelSlip : 0));
+  set_event(events_, kWheelSlip, slip);
   if (!ekf_.initialized() || !have_odo_) return;
   const nav::UpdateResult r = ekf_.update_odometer(out.speed_mps, out.trusted());
   note(r, kOdometerRejected);
@@ -215,16 +206,13 @@ void InsNavigator::on_gnss(const GnssSample& sample) {
   const double sh = sample.sigma_horizontal_m;
   // Without a height the vertical component carries no information: a large sigma keeps it harmless.
   const double sv = sample.h_m ? sample.sigma_vertical_m : 1e4;
-  nav::UpdateResult r = ekf_.update_gnss_position(pos, nav::Vec3(sh, sh, sv));
-  bool rejected = r.rejected > 0;
-  bool used = r.fused > 0;
-  if (sample.v_eb_n_mps) {
-    r = ekf_.update_gnss_velocity(*sample.v_eb_n_mps, nav::Vec3::Constant(sample.sigma_velocity_mps));
-    rejected = rejected || r.rejected > 0;
-    used = used || r.fused > 0;
-  }
-  events_ = static_cast<std::uint8_t>((events_ & ~kGnssRejected) | (rejected ? kGnssRejected : 0));
-  if (used) {
+  GnssOutcome outcome;
+  outcome.add(ekf_.update_gnss_position(pos, nav::Vec3(sh, sh, sv)));
+  if (sample.v_eb_n_mps)
+    outcome.add(
+        ekf_.update_gnss_velocity(*sample.v_eb_n_mps, nav::Vec3::Constant(sample.sigma_velocity_mps)));
+  set_event(events_, kGnssRejected, outcome.rejected);
+  if (outcome.used) {
     used_.mark(kSensorGnss, sample.t_s);
     last_gnss_t_s_ = sample.t_s;
   }

@@ -25,7 +25,7 @@ PlanarNavigator::PlanarNavigator(const PlanarNavigatorConfig& config)
 }
 
 void PlanarNavigator::note(const nav::UpdateResult& r, std::uint8_t rejected_event) {
-  events_ = static_cast<std::uint8_t>((events_ & ~rejected_event) | (r.rejected > 0 ? rejected_event : 0));
+  set_event(events_, rejected_event, r.rejected > 0);
 }
 
 void PlanarNavigator::try_initialize(double t_s) {
@@ -78,7 +78,7 @@ void PlanarNavigator::on_esc(const EscSample& sample) {
   try_initialize(sample.t_s);
   if (!ekf_.initialized()) return;
   stationary_ = have_odo_ && sample.t_s - wheels_moving_at_s_ > kWheelsAtRestS;
-  events_ = static_cast<std::uint8_t>(events_ & ~kZaruActive);
+  set_event(events_, kZaruActive, false);
   if (stationary_) {
     (void)ekf_.update_zero_rate();
     events_ |= kZaruActive;
@@ -86,16 +86,7 @@ void PlanarNavigator::on_esc(const EscSample& sample) {
 }
 
 void PlanarNavigator::on_wheels(const WheelSample& sample) {
-  nav::OdometryInput in;
-  in.t_s = sample.t_s;
-  in.gear = gear_;
-  for (std::size_t i = 0; i < nav::kWheelCount; ++i) {
-    in.wheel_valid[i] = sample.valid[i];
-    in.wheel_ticks[i] = sample.ticks[i];
-    const bool backwards = sample.backwards[i].value_or(false);
-    in.wheel_speed[i] = sample.speed[i] * config_.speed_scale * (backwards ? -1.0 : 1.0);
-  }
-  in.steering_angle_rad = steering_rad_;
+  nav::OdometryInput in = odometry_input(sample, config_.speed_scale, gear_, steering_rad_);
   if (ekf_.initialized()) {
     in.yaw_rate_radps = ekf_.yaw_rate_radps();
   } else if (have_yaw_rate_) {
@@ -116,7 +107,7 @@ void PlanarNavigator::on_wheels(const WheelSample& sample) {
   if (have_odo_) distance_m_ += out.distance_m;
   last_wheel_t_s_ = sample.t_s;
   const bool slip = out.usable() && !out.trusted();
-  events_ = static_cast<std::uint8_t>((events_ & ~kWheelSlip) | (slip ? kWheelSlip : 0));
+  set_event(events_, kWheelSlip, slip);
   ekf_.predict(sample.t_s);
   // A slipping wheel's speed is not the vehicle's: hold the last trusted speed through the slip.
   if (out.trusted()) ekf_.set_speed(out.speed_mps);
@@ -185,16 +176,12 @@ void PlanarNavigator::on_gnss(const GnssSample& sample) {
     gnss_height_ = true;
     ekf_.set_height(height_m_);
   }
-  nav::UpdateResult r = ekf_.update_gnss_position(*fix_, sample.sigma_horizontal_m, sample.age_s);
-  bool rejected = r.rejected > 0;
-  bool used = r.fused > 0;
-  if (sample.v_eb_n_mps) {
-    r = ekf_.update_gnss_velocity(sample.v_eb_n_mps->head<2>(), sample.sigma_velocity_mps);
-    rejected = rejected || r.rejected > 0;
-    used = used || r.fused > 0;
-  }
-  events_ = static_cast<std::uint8_t>((events_ & ~kGnssRejected) | (rejected ? kGnssRejected : 0));
-  if (used) {
+  GnssOutcome outcome;
+  outcome.add(ekf_.update_gnss_position(*fix_, sample.sigma_horizontal_m, sample.age_s));
+  if (sample.v_eb_n_mps)
+    outcome.add(ekf_.update_gnss_velocity(sample.v_eb_n_mps->head<2>(), sample.sigma_velocity_mps));
+  set_event(events_, kGnssRejected, outcome.rejected);
+  if (outcome.used) {
     used_.mark(kSensorGnss, sample.t_s);
     last_gnss_t_s_ = sample.t_s;
   }

@@ -16,6 +16,7 @@
 #include "navgw/nav/rotation.hpp"
 #include "navgw/nav/sensor_sim.hpp"
 #include "navgw/nav/trajectory.hpp"
+#include "shipped_config.hpp"
 
 namespace navgw::gw {
 namespace {
@@ -123,17 +124,10 @@ TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
 // The example configuration (gateway/config/vehicle_sensors.toml) switched to the Kalman filter with the
 // simulated GNSS receiver mapped, its relative paths made absolute, written next to the test's outputs.
 std::string ins_config() {
-  std::ifstream in(std::string(NAVGW_SOURCE_DIR) + "/gateway/config/vehicle_sensors.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const auto replace = [&](const std::string& from, const std::string& to) {
-    for (std::size_t p = 0; (p = text.find(from, p)) != std::string::npos; p += to.size())
-      text.replace(p, from.size(), to);
-  };
-  replace("mode = \"dead_reckoning\"", "mode = \"ins\"");
-  replace("../../dbc/", std::string(NAVGW_SOURCE_DIR) + "/dbc/");
-  replace("[output]", R"([inputs.gnss]
+  std::string text = test::shipped_config_text("vehicle_sensors.toml");
+  test::replace_all(text, "mode = \"dead_reckoning\"", "mode = \"ins\"");
+  test::replace_all(text, "../../dbc/", std::string(NAVGW_SOURCE_DIR) + "/dbc/");
+  test::replace_all(text, "[output]", R"([inputs.gnss]
 bus = "vehicle"
 latitude = "GNSS_POSITION.GNSS_LATITUDE"
 longitude = "GNSS_POSITION.GNSS_LONGITUDE"
@@ -145,10 +139,7 @@ fix = "GNSS_ALTITUDE.GNSS_FIX_TYPE"
 min_fix = 3
 
 [output])");
-  std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);
-  const std::string path = std::string(NAVGW_TEST_OUTPUT_DIR) + "/ins.toml";
-  std::ofstream(path) << text;
-  return path;
+  return test::write_test_config(text, "ins.toml");
 }
 
 // GIVEN two minutes of the simulated urban drive with GNSS (industrial IMU, seed 3), WHEN replayed with
@@ -180,23 +171,13 @@ TEST(InsMode, ReplayOfASimulatedDriveWithGnssNavigatesOnTheFilter) {
 // GIVEN navigation.mode = "ins" with neither a six-axis IMU nor an ESC yaw rate (heading from odometry),
 // THEN the configuration is refused with the reason.
 TEST(InsMode, NeedsAnImuOrAnEscYawRate) {
-  std::ifstream in(std::string(NAVGW_SOURCE_DIR) + "/gateway/config/rav4.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const auto replace = [&](const std::string& from, const std::string& to) {
-    const std::size_t p = text.find(from);
-    ASSERT_NE(p, std::string::npos) << from;
-    text.replace(p, from.size(), to);
-  };
-  replace("mode = \"dead_reckoning\"", "mode = \"ins\"");
-  replace("heading = \"gyro\"", "heading = \"odometry\"");
+  std::string text = test::shipped_config_text("rav4.toml");
+  ASSERT_EQ(test::replace_all(text, "mode = \"dead_reckoning\"", "mode = \"ins\""), 1U);
+  ASSERT_EQ(test::replace_all(text, "heading = \"gyro\"", "heading = \"odometry\""), 1U);
   const std::size_t esc = text.find("[inputs.esc]");
   ASSERT_NE(esc, std::string::npos);
   text.erase(esc, text.find("[output]") - esc);
-  const std::string probe = std::string(NAVGW_TEST_OUTPUT_DIR) + "/ins_no_rate.toml";
-  std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);
-  std::ofstream(probe) << text;
+  const std::string probe = test::write_test_config(text, "ins_no_rate.toml");
   try {
     (void)load_config(probe);
     ADD_FAILURE() << "accepted";

@@ -20,6 +20,7 @@
 #include "navgw/nav/rotation.hpp"
 #include "navgw/nav/sensor_sim.hpp"
 #include "navgw/nav/trajectory.hpp"
+#include "shipped_config.hpp"
 
 namespace navgw::gw {
 namespace {
@@ -178,20 +179,10 @@ TEST(PlanarNavigator, GnssCalibratesTheEscYawRateThenTheFilterDeadReckonsOnIt) {
 
 // The RAV4 example (gateway/config/rav4_ins.toml) with its relative paths made absolute.
 std::string rav4_config(const std::string& shared_data) {
-  std::ifstream in(std::string(NAVGW_SOURCE_DIR) + "/gateway/config/rav4_ins.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const auto replace = [&](const std::string& from, const std::string& to) {
-    for (std::size_t p = 0; (p = text.find(from, p)) != std::string::npos; p += to.size())
-      text.replace(p, from.size(), to);
-  };
-  replace("../../../shared/data", shared_data);
-  replace("../../dbc/", std::string(NAVGW_SOURCE_DIR) + "/dbc/");
-  std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);
-  const std::string path = std::string(NAVGW_TEST_OUTPUT_DIR) + "/rav4_ins.toml";
-  std::ofstream(path) << text;
-  return path;
+  std::string text = test::shipped_config_text("rav4_ins.toml");
+  test::replace_all(text, "../../../shared/data", shared_data);
+  test::replace_all(text, "../../dbc/", std::string(NAVGW_SOURCE_DIR) + "/dbc/");
+  return test::write_test_config(text, "rav4_ins.toml");
 }
 
 // GIVEN the real RAV4 segment with the car's wheel speeds and ESC yaw rate (offset ~0.4 deg/s) and the

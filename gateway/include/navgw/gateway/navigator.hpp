@@ -15,6 +15,7 @@
 
 #include "navgw/gateway/config.hpp"
 #include "navgw/gateway/solution.hpp"
+#include "navgw/nav/kalman.hpp"
 #include "navgw/nav/odometry.hpp"
 #include "navgw/nav/types.hpp"
 
@@ -90,6 +91,26 @@ class SensorUse {
  private:
   std::array<double, 8> used_at_s_{};  // per SensorBit position
 };
+
+// Sets or clears one EventBit of a solution's event byte.
+inline void set_event(std::uint8_t& events, std::uint8_t bit, bool on) noexcept {
+  events = static_cast<std::uint8_t>((events & ~bit) | (on ? bit : 0U));
+}
+
+// The outcome of a GNSS fix's filter epochs (position, then velocity): any component rejected, any fused.
+struct GnssOutcome {
+  bool rejected = false;
+  bool used = false;
+  void add(const nav::UpdateResult& r) noexcept {
+    rejected = rejected || r.rejected > 0;
+    used = used || r.fused > 0;
+  }
+};
+
+// The odometer's input from a wheel sample: each wheel's signal in the odometer's unit (speed_scale),
+// negated where the wheel's direction signal says backwards.
+[[nodiscard]] nav::OdometryInput odometry_input(const WheelSample& sample, double speed_scale, nav::Gear gear,
+                                                std::optional<double> steering_angle_rad) noexcept;
 
 // A heading in [0, 2 pi), as the output publishes it.
 [[nodiscard]] inline double wrap_two_pi(double a) noexcept {
