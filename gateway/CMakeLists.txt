@@ -73,6 +73,7 @@ if(NAVGW_BUILD_TESTS)
       tests/replay_files_test.cpp
       tests/solution_decoder_test.cpp
       tests/latency_test.cpp
+      tests/batch_worker_test.cpp
     LIBS navgw::gateway)
   # End-to-end tests of the command-line contracts run the real binary.
   add_dependencies(gateway_tests navgw)

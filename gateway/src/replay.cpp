@@ -7,8 +7,10 @@
 #include <fstream>
 #include <iostream>
 #include <thread>
+#include <variant>
 
 #include "navgw/can/candump.hpp"
+#include "navgw/gateway/batch_worker.hpp"
 #include "navgw/gateway/replay_files.hpp"
 #include "navgw/gateway/trajectory_io.hpp"
 
@@ -16,6 +18,15 @@ namespace navgw::gw {
 namespace {
 
 constexpr std::size_t kMaxReportedBadLines = 20;
+// Items per hand-over to the file writer: ~1 MB, a few hundred handovers an hour of 200 Hz drive.
+constexpr std::size_t kWriterBatch = 2048;
+
+// What the replay hands to the file writer, in the order it happened.
+struct OutputFrame {
+  std::int64_t t_ns = 0;
+  can::Frame frame;
+};
+using WriterItem = std::variant<Solution, OutputFrame>;
 
 void draw_progress(std::uint64_t bytes, std::uint64_t total, std::uint64_t records, double wall_s) {
   const double fraction =
@@ -59,21 +70,32 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   fo.name = config.file.stem().string();
   fo.utc_minus_t_s = utc_offset_of_log(first_frame_time_s(options.log));
   ReplayFiles files(fo, std::move(truth));
-  pipeline.set_observer([&](const Solution& s) { files.add(s); });
 
   const std::filesystem::path nav_log = options.out_dir / "nav.log";
   std::ofstream nav(nav_log, std::ios::trunc);
   if (!nav) throw std::runtime_error(fmt::format("{}: cannot create", nav_log.string()));
   can::CandumpWriter writer(nav);
   const std::string out_iface = pipeline.bus(pipeline.output_bus()).log_interface;
+  can::CandumpRecord out_record;
+  out_record.time = can::CandumpTime::kSeconds;
+  out_record.iface = out_iface;
+  // Files are formatted and written on the worker's thread, in the order the pipeline produced them.
+  BatchWorker<WriterItem> file_writer(
+      [&](const WriterItem& item) {
+        if (const Solution* s = std::get_if<Solution>(&item)) {
+          files.add(*s);
+          return;
+        }
+        const OutputFrame& f = std::get<OutputFrame>(item);
+        out_record.t_ns = f.t_ns;
+        out_record.frame = f.frame;
+        writer.write(out_record);
+      },
+      kWriterBatch);
+  pipeline.set_observer([&](const Solution& s) { file_writer.push(s); });
   ReplayResult result;
   const Pipeline::OutputSink sink = [&](std::int64_t t_ns, const can::Frame& frame) {
-    can::CandumpRecord r;
-    r.t_ns = t_ns;
-    r.time = can::CandumpTime::kSeconds;
-    r.iface = out_iface;
-    r.frame = frame;
-    writer.write(r);
+    file_writer.push(OutputFrame{t_ns, frame});
     ++result.output_frames;
   };
 
@@ -123,6 +145,7 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
     fmt::print(stderr, "\n");
   }
+  file_writer.finish();
   nav.flush();
   if (!nav) throw std::runtime_error(fmt::format("{}: write failed", nav_log.string()));
 

@@ -20,6 +20,36 @@ void StationaryDetector::reset() noexcept {
   count_ = 0;
   was_stationary_ = false;
   since_s_ = 0.0;
+  f_ = Sums{};
+  omega_ = Sums{};
+}
+
+void StationaryDetector::Sums::add(const Vec3& x) noexcept {
+  const Vec3 d = x - ref;
+  sum += d;
+  sum_sq += d.cwiseAbs2();
+}
+
+void StationaryDetector::Sums::remove(const Vec3& x) noexcept {
+  const Vec3 d = x - ref;
+  sum -= d;
+  sum_sq -= d.cwiseAbs2();
+}
+
+// Exact sums of the ring's samples about their mean (two passes).
+void StationaryDetector::resum() noexcept {
+  Vec3 mean_f = Vec3::Zero(), mean_w = Vec3::Zero();
+  for (std::size_t i = 0; i < count_; ++i) {
+    mean_f += ring_[i].f_ib_b_mps2;
+    mean_w += ring_[i].omega_ib_b_radps;
+  }
+  const double n = static_cast<double>(count_);
+  f_ = Sums{mean_f / n};
+  omega_ = Sums{mean_w / n};
+  for (std::size_t i = 0; i < count_; ++i) {
+    f_.add(ring_[i].f_ib_b_mps2);
+    omega_.add(ring_[i].omega_ib_b_radps);
+  }
 }
 
 StationaryStatus StationaryDetector::update(const ImuSample& imu,
@@ -32,30 +62,33 @@ StationaryStatus StationaryDetector::update(const ImuSample& imu,
       set(MotionReason::kTimeNotIncreasing);
       return status;
     }
+  } else {
+    // The first sample is the reference until the first exact resum.
+    f_ = Sums{imu.f_ib_b_mps2};
+    omega_ = Sums{imu.omega_ib_b_radps};
+  }
+  if (count_ == window_) {
+    f_.remove(ring_[next_].f_ib_b_mps2);
+    omega_.remove(ring_[next_].omega_ib_b_radps);
   }
   ring_[next_] = imu;
+  f_.add(imu.f_ib_b_mps2);
+  omega_.add(imu.omega_ib_b_radps);
   next_ = (next_ + 1) % window_;
   count_ = std::min(count_ + 1, window_);
+  if (next_ == 0) resum();
 
   if (max_abs_wheel_speed_mps && std::abs(*max_abs_wheel_speed_mps) > config_.wheel_speed_max_mps) {
     set(MotionReason::kWheelsMoving);
   }
   if (count_ < window_) set(MotionReason::kWindowFilling);
 
-  // Two-pass mean and standard deviation over the samples in the ring.
-  Vec3 sum_f = Vec3::Zero(), sum_w = Vec3::Zero();
-  for (std::size_t i = 0; i < count_; ++i) {
-    sum_f += ring_[i].f_ib_b_mps2;
-    sum_w += ring_[i].omega_ib_b_radps;
-  }
   const double n = static_cast<double>(count_);
-  status.mean_f_ib_b_mps2 = sum_f / n;
-  status.mean_omega_ib_b_radps = sum_w / n;
-  Vec3 ss_f = Vec3::Zero(), ss_w = Vec3::Zero();
-  for (std::size_t i = 0; i < count_; ++i) {
-    ss_f += (ring_[i].f_ib_b_mps2 - status.mean_f_ib_b_mps2).cwiseAbs2();
-    ss_w += (ring_[i].omega_ib_b_radps - status.mean_omega_ib_b_radps).cwiseAbs2();
-  }
+  status.mean_f_ib_b_mps2 = f_.ref + f_.sum / n;
+  status.mean_omega_ib_b_radps = omega_.ref + omega_.sum / n;
+  // Sum of squared deviations from the mean: sum (x - ref)^2 - n (mean - ref)^2, never below 0.
+  const Vec3 ss_f = (f_.sum_sq - f_.sum.cwiseAbs2() / n).cwiseMax(0.0);
+  const Vec3 ss_w = (omega_.sum_sq - omega_.sum.cwiseAbs2() / n).cwiseMax(0.0);
   const double dof = count_ > 1 ? n - 1.0 : 1.0;
   status.std_f_ib_b_mps2 = (ss_f / dof).cwiseSqrt();
   status.std_omega_ib_b_radps = (ss_w / dof).cwiseSqrt();

@@ -145,13 +145,12 @@ StepStatus Ekf::predict(const ImuIncrement& imu) noexcept {
   bad_imu_ = false;
   const double dt = imu.dt_s;
   context_.omega_ib_b_radps = imu.dtheta_ib_b_rad / dt;
-  gyro_noise_corr_.setZero();  // a new gyro sample: set below once the attitude has integrated it
   f_ib_b_mps2_ = imu.dv_ib_b_mps / dt - x_.accel_bias_mps2;
   imu_t_s_ = imu.t_s;
   if (!initialized_) return StepStatus::kOk;
 
-  // The error dynamics at the start of the interval, with the bias-corrected specific force.
-  const EkfMatrix F = error_dynamics(x_, f_ib_b_mps2_);
+  // The error dynamics are taken at the start of the interval.
+  if (pending_.dt_s == 0.0) pending_.start = x_;
 
   ImuIncrement corrected = imu;
   corrected.dtheta_ib_b_rad -= x_.gyro_bias_radps * dt;
@@ -169,27 +168,44 @@ StepStatus Ekf::predict(const ImuIncrement& imu) noexcept {
   }
   x_.nav = ins_.state();
 
-  // P+ = Phi P Phi^T + Q dt (Groves (2013) eq. 3.46 with the first-order discrete process noise).
-  P_ = propagate_covariance(P_, F, dt);
-  P_.diagonal() += process_noise_psd(config_.process) * dt;
+  pending_.dt_s += dt;
+  pending_.last_dt_s = dt;
+  pending_.dtheta_b_rad += corrected.dtheta_ib_b_rad;
+  pending_.dv_b_mps += corrected.dv_ib_b_mps;
+  add_clipping_noise(imu);
+  // Propagate when the next increment would overshoot the interval by more than half its own length: every
+  // increment at or below 1 / covariance_interval_s, every k-th at k times that rate.
+  if (pending_.dt_s + 0.5 * dt >= config_.covariance_interval_s) propagate_pending();
+  return StepStatus::kOk;
+}
+
+void Ekf::propagate_pending() noexcept {
+  if (!(pending_.dt_s > 0.0)) return;
+  const double T = pending_.dt_s;
+  const Vec3 f_mean_b = pending_.dv_b_mps / T;
+  const EkfMatrix F = error_dynamics(pending_.start, f_mean_b);
+  // P+ = Phi P Phi^T + Q T (Groves (2013) eq. 3.46 with the first-order discrete process noise).
+  P_ = propagate_covariance(P_, F, T);
+  P_.diagonal() += process_noise_psd(config_.process) * T;
   // Resolved in NED: C_b_n diag(q_b) C_b_n^T.
-  const Vec3 omega_eb_b = context_.omega_ib_b_radps - x_.gyro_bias_radps -
-                          x_.nav.C_b_n.transpose() * omega_ie_n(x_.nav.pos.lat_rad);
-  const UnestimatedImuNoise u =
-      unestimated_imu_noise(config_.process, omega_eb_b, f_ib_b_mps2_ - f_reference_b_mps2_);
   const Mat3& C = x_.nav.C_b_n;
-  P_.block<3, 3>(kAtt, kAtt).noalias() += C * (u.attitude_psd_b * dt).asDiagonal() * C.transpose();
-  P_.block<3, 3>(kVel, kVel).noalias() += C * (u.velocity_psd_b * dt).asDiagonal() * C.transpose();
-  // The gyro output of this interval carries white noise w of variance ARW^2 / dt per axis; the attitude
-  // error took C_b_n w dt of it (d(dpsi)/dt = -C_b_n dbg + C_b_n w, the rate error being w - dbg), so
+  const Vec3 omega_eb_b = pending_.dtheta_b_rad / T - C.transpose() * omega_ie_n(x_.nav.pos.lat_rad);
+  const UnestimatedImuNoise u =
+      unestimated_imu_noise(config_.process, omega_eb_b, f_mean_b - f_reference_b_mps2_);
+  P_.block<3, 3>(kAtt, kAtt).noalias() += C * (u.attitude_psd_b * T).asDiagonal() * C.transpose();
+  P_.block<3, 3>(kVel, kVel).noalias() += C * (u.velocity_psd_b * T).asDiagonal() * C.transpose();
+  P_.block<3, 3>(kVel, kVel) += pending_.clipping_vel_n;
+  P_.block<3, 3>(kAtt, kAtt) += pending_.clipping_att_n;
+  // The latest gyro output carries white noise w of variance ARW^2 / dt per axis; the attitude error took
+  // C_b_n w dt of it (d(dpsi)/dt = -C_b_n dbg + C_b_n w, the rate error being w - dbg), so
   // E[dpsi w^T] = C_b_n ARW^2. A zero-rate update measures the same w (its noise is -w): keep
   // E[dx (-w)^T] for it (the velocity's second-order share, g dt / 2 of this, is neglected).
   const double arw2 = config_.process.gyro_arw_rad_per_rts * config_.process.gyro_arw_rad_per_rts;
-  gyro_noise_corr_.middleRows<3>(kAtt) = -arw2 * x_.nav.C_b_n;
-  gyro_noise_var_radps2_ = arw2 / dt;
-  add_clipping_noise(imu);
+  gyro_noise_corr_.setZero();
+  gyro_noise_corr_.middleRows<3>(kAtt) = -arw2 * C;
+  gyro_noise_var_radps2_ = arw2 / pending_.last_dt_s;
+  pending_ = PendingPropagation{};
   condition_covariance();
-  return StepStatus::kOk;
 }
 
 void Ekf::add_clipping_noise(const ImuIncrement& imu) noexcept {
@@ -210,10 +226,11 @@ void Ekf::add_clipping_noise(const ImuIncrement& imu) noexcept {
   if (var_dtheta.isZero(0.0) && var_dv.isZero(0.0)) return;
   ++clipped_imu_increments_;
   clipped_at_s_ = imu.t_s;
-  // A body-frame increment error e enters as dv_n = C_b_n e and dpsi = C_b_n e (error equations above).
+  // A body-frame increment error e enters as dv_n = C_b_n e and dpsi = C_b_n e (error equations above);
+  // added with the interval's process noise.
   const Mat3& C = x_.nav.C_b_n;
-  P_.block<3, 3>(kVel, kVel) += C * var_dv.asDiagonal() * C.transpose();
-  P_.block<3, 3>(kAtt, kAtt) += C * var_dtheta.asDiagonal() * C.transpose();
+  pending_.clipping_vel_n += C * var_dv.asDiagonal() * C.transpose();
+  pending_.clipping_att_n += C * var_dtheta.asDiagonal() * C.transpose();
 }
 
 }  // namespace navgw::nav

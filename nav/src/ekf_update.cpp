@@ -39,6 +39,7 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   if (initial.level_from_specific_force) correlate_level_with_accel_bias(initial.sigma_level_rad);
   dx_.setZero();
   gyro_noise_corr_.setZero();
+  pending_ = PendingPropagation{};
   f_reference_b_mps2_ = -(x_.nav.C_b_n.transpose() * gravity_n(x_.nav.pos));
   ins_ = PrecisionNedIns(x_.nav);
   x_.nav = ins_.state();  // the mechanization's orthonormal attitude
@@ -82,6 +83,7 @@ UpdateResult Ekf::fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& inno
                        const EkfJacobian<M>& H, const Eigen::Matrix<double, M, 1>& variance, int reset_state,
                        const Eigen::Matrix<double, kStateCount, M>* noise_corr) noexcept {
   if (!initialized_) return {};
+  propagate_pending();
   const UpdateResult result = kalman::fuse<kStateCount, M, 3>(
       P_, dx_, health_[sensor_index(sensor)], config_.gates[sensor_index(sensor)], innovation, H, variance,
       reset_state, noise_corr, &gyro_noise_corr_);
@@ -165,6 +167,7 @@ UpdateResult Ekf::update_zero_rate() noexcept {
   // part cannot exceed the configured variance: with R below the gyro's white-noise variance ARW^2 / dt
   // (a configuration that contradicts the process noise) all of R is taken as gyro noise, scaling the
   // correlation by R / (ARW^2 / dt), which keeps the joint covariance of error and noise positive.
+  propagate_pending();  // the correlation and ARW^2 / dt are set there
   if (s2 < gyro_noise_var_radps2_) gyro_noise_corr_ *= s2 / gyro_noise_var_radps2_;
   return fuse<3>(EkfSensor::kZeroRate, Vec3(-h), H, Vec3::Constant(s2), -1, &gyro_noise_corr_);
 }

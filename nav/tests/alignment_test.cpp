@@ -1,7 +1,9 @@
 #include "navgw/nav/alignment.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -76,6 +78,55 @@ TEST(StationaryDetector, DeclaresRestAfterAFullQuietWindow) {
   EXPECT_DOUBLE_EQ(s.stationary_since_s, 0.0);
   EXPECT_NEAR(s.mean_f_ib_b_mps2.norm(), kG, 0.01);
   EXPECT_NEAR(s.std_f_ib_b_mps2.x(), 0.01, 0.005);
+}
+
+TEST(StationaryDetector, RunningStatisticsMatchATwoPassOverTheWindowForAnHour) {
+  // GIVEN an hour at 100 Hz (window 50) of alternating driving (specific force noise 3 m/s^2, turns of
+  // 0.5 rad/s) and rest (noise 0.01 m/s^2, 1e-3 rad/s): the running sums see large values leave the window
+  // and tiny deviations remain
+  constexpr std::uint64_t kSeed = 11;
+  std::printf("[seed] RunningStatisticsMatchATwoPass seed=%llu\n", static_cast<unsigned long long>(kSeed));
+  testing::GaussianRng rng(kSeed);
+  const StationaryDetectorConfig config = small_window();
+  StationaryDetector det(config);
+  const Vec3 f0 = resting_specific_force({0.02, -0.01, 1.0});
+  std::vector<ImuSample> window;
+  double worst_std_error = 0.0, worst_mean_error = 0.0;
+  int agreements = 0, rests = 0;
+  for (int k = 0; k < 360000; ++k) {
+    const bool driving = (k / 3000) % 2 == 0;
+    const double sf = driving ? 3.0 : 0.01, sw = driving ? 0.5 : 1e-3;
+    const ImuSample imu{0.01 * k, rng.vec3() * sw, f0 + rng.vec3() * sf};
+    const StationaryStatus s = det.update(imu, std::nullopt);
+    window.push_back(imu);
+    if (window.size() > config.window_samples) window.erase(window.begin());
+    if (k % 97 != 0 && !(k % 3000 >= 40 && k % 3000 <= 60)) continue;  // sampled, plus every transition
+    // The direct two-pass statistics of the same window
+    Vec3 mean = Vec3::Zero();
+    for (const ImuSample& w : window)
+      mean += w.f_ib_b_mps2;
+    mean /= static_cast<double>(window.size());
+    Vec3 ss = Vec3::Zero();
+    for (const ImuSample& w : window)
+      ss += (w.f_ib_b_mps2 - mean).cwiseAbs2();
+    const Vec3 sd = (ss / (static_cast<double>(window.size()) - 1.0)).cwiseSqrt();
+    worst_mean_error = std::max(worst_mean_error, (s.mean_f_ib_b_mps2 - mean).cwiseAbs().maxCoeff());
+    worst_std_error =
+        std::max(worst_std_error, ((s.std_f_ib_b_mps2 - sd).cwiseAbs().array() / sd.array()).maxCoeff());
+    const bool quiet = sd.maxCoeff() <= config.accel_std_max_mps2;
+    if (window.size() == config.window_samples) {
+      agreements += quiet == !s.has(MotionReason::kAccelVariance) ? 1 : 0;
+      rests += s.stationary ? 1 : 0;
+    }
+  }
+  // THEN means agree to 1e-12 m/s^2, standard deviations to 1e-9 relative, and the variance test decides
+  // alike at every compared sample; rest was declared in the quiet hours
+  std::printf("[figure] running window statistics: worst mean error %.2e m/s^2, std %.2e relative\n",
+              worst_mean_error, worst_std_error);
+  EXPECT_LT(worst_mean_error, 1e-12);
+  EXPECT_LT(worst_std_error, 1e-9);
+  EXPECT_GT(agreements, 5000);
+  EXPECT_GT(rests, 1000);
 }
 
 TEST(StationaryDetector, MotionCuesEachBreakRest) {

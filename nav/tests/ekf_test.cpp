@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -106,6 +107,58 @@ TEST(EkfAlignment, ZeroRateNoiseBelowTheGyroWhiteNoiseKeepsTheCovariancePositive
   EXPECT_EQ(ekf.flags() & kEkfNumericalFaults, 0U);
   for (int i = 0; i < 3; ++i)
     EXPECT_LT(ekf.sigmas()(kGyroBias + i), 2.0 * kDegPerHour) << i;
+}
+
+TEST(EkfPropagation, CovarianceOverAccumulatedIntervalsMatchesPropagationPerIncrement) {
+  // GIVEN consumer-grade filters fed the same 400 Hz increments of a car circling at 15 m/s and 0.3 rad/s:
+  // `a` propagates its covariance every increment, `b` over 10 ms (four increments), and `c` like `b` but
+  // receives the last three increments of the run as one 7.5 ms increment
+  EkfConfig every;
+  every.process = process_noise_from_imu(imu_grade_config(ImuGrade::kConsumer), 3.0);
+  every.covariance_interval_s = 0.0;
+  EkfConfig grouped = every;
+  grouped.covariance_interval_s = 0.01;
+  Ekf a(every), b(grouped), c(grouped);
+  EkfInitialState init;
+  init.nav.pos = {48.0 * kDegToRad, 11.0 * kDegToRad, 500.0};
+  init.nav.v_eb_n_mps = Vec3(15.0, 0.0, 0.0);
+  for (Ekf* f : {&a, &b, &c})
+    f->initialize(init);
+  const double dt = 0.0025, w = 0.3;
+  // Constant body rate about z and the specific force of the turn (centripetal, to the right) against
+  // gravity: all three integrate the same motion.
+  const Vec3 omega_b(0.0, 0.0, w), f_b(0.0, 15.0 * w, -9.81);
+  // WHEN they run 60 s plus 7.5 ms, less than an interval, and then fuse a baro height
+  EkfMatrix P_b_at_60s;
+  for (int k = 1; k <= 24003; ++k) {
+    const ImuIncrement imu{k * dt, dt, omega_b * dt, f_b * dt};
+    ASSERT_EQ(a.predict(imu), StepStatus::kOk);
+    ASSERT_EQ(b.predict(imu), StepStatus::kOk);
+    if (k <= 24000) {
+      ASSERT_EQ(c.predict(imu), StepStatus::kOk);
+    }
+    if (k == 24000) P_b_at_60s = b.covariance();
+  }
+  ASSERT_EQ(c.predict({24003 * dt, 3 * dt, omega_b * 3 * dt, f_b * 3 * dt}), StepStatus::kOk);
+  // (b's covariance is still that of 60 s: its three increments are pending; c's one was not)
+  EXPECT_EQ(b.covariance(), P_b_at_60s);
+  const double stale_gap = (P_b_at_60s - c.covariance()).norm() / c.covariance().norm();
+  for (Ekf* f : {&a, &b, &c})
+    (void)f->update_baro(init.nav.pos.h_m);
+  // THEN b's update first propagated the pending 7.5 ms, exactly as c did at once ...
+  const double b_vs_c = (b.covariance() - c.covariance()).norm() / c.covariance().norm();
+  // ... and every sigma agrees with propagation at every increment to 0.5 % (the first-order Phi over
+  // 10 ms against four of 2.5 ms)
+  const EkfVector sa = a.sigmas(), sb = b.sigmas();
+  double worst = 0.0;
+  for (int i = 0; i < kStateCount; ++i)
+    worst = std::max(worst, std::abs(sb(i) / sa(i) - 1.0));
+  std::printf(
+      "[figure] covariance over 10 ms intervals vs every 2.5 ms increment: worst sigma ratio %.2e; "
+      "pending 7.5 ms propagated at the update: relative difference %.2e (%.2e before)\n",
+      worst, b_vs_c, stale_gap);
+  EXPECT_LT(b_vs_c, 1e-3 * stale_gap);
+  EXPECT_LT(worst, 5e-3);
 }
 
 void print(const char* name, const DriveResult& r) {

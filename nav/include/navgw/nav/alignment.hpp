@@ -62,7 +62,9 @@ struct StationaryStatus {
 
 // Window statistics over the last N IMU samples (a fixed ring buffer, no allocation). The vehicle is
 // stationary when every test passes; the declared period starts at the oldest sample of the first window
-// that passed, so a caller can collect alignment data from then on.
+// that passed, so a caller can collect alignment data from then on. The sums are kept running (a sample
+// in, the oldest out: O(1) per sample at any window length) about a reference near the window's mean, and
+// recomputed exactly from the ring once per window length so that rounding cannot accumulate.
 class StationaryDetector {
  public:
   static constexpr std::size_t kMaxWindowSamples = 512;
@@ -74,11 +76,23 @@ class StationaryDetector {
   void reset() noexcept;
 
  private:
+  // Sums of (x - ref) and (x - ref)^2 over the ring for the specific force and the angular rate.
+  struct Sums {
+    Vec3 ref = Vec3::Zero();
+    Vec3 sum = Vec3::Zero();
+    Vec3 sum_sq = Vec3::Zero();
+    void add(const Vec3& x) noexcept;
+    void remove(const Vec3& x) noexcept;
+  };
+  void resum() noexcept;
+
   StationaryDetectorConfig config_;
   std::size_t window_;
   std::array<ImuSample, kMaxWindowSamples> ring_{};
   std::size_t next_ = 0;
   std::size_t count_ = 0;
+  Sums f_;
+  Sums omega_;
   bool was_stationary_ = false;
   double since_s_ = 0.0;
 };

@@ -216,6 +216,13 @@ struct EkfConfig {
   EkfVector sigma_ceiling = default_sigma_ceiling();
   double max_horizontal_sigma_m = 50.0;  // position invalid beyond this 1-sigma horizontal radius
   EkfImuRange imu_range;
+  // The mechanization integrates every IMU increment; the covariance is propagated over the increments of
+  // about this interval at once (Phi = I + F T, F at the interval's start with its mean specific force), and
+  // before every measurement epoch, so that an update always sees the covariance of its time. A faster IMU
+  // then costs mechanization steps only (PX4 EKF2 likewise accumulates IMU deltas to its filter rate). F
+  // changes with the Earth and transport rates and with C_b_n f as the vehicle turns (below ~1 rad/s):
+  // little over 10 ms. 0: every increment.
+  double covariance_interval_s = 0.01;
 
   [[nodiscard]] static EkfVector default_sigma_floor() noexcept;
   [[nodiscard]] static EkfVector default_sigma_ceiling() noexcept;
@@ -347,7 +354,8 @@ class Ekf {
   void initialize(const EkfInitialState& initial) noexcept;
   [[nodiscard]] bool initialized() const noexcept { return initialized_; }
 
-  // Propagates state and covariance over one raw IMU increment (the filter removes its bias estimates).
+  // Propagates the state over one raw IMU increment (the filter removes its bias estimates), and the
+  // covariance once covariance_interval_s has accumulated.
   StepStatus predict(const ImuIncrement& imu) noexcept;
 
   // Measurement epochs at the current state time (the caller fuses measurements in time order, each
@@ -365,6 +373,7 @@ class Ekf {
   UpdateResult update_odometry_yaw_rate(double yaw_rate_radps) noexcept;
 
   [[nodiscard]] const EkfState& state() const noexcept { return x_; }
+  // The covariance at the latest propagation: at most EkfConfig::covariance_interval_s behind the state.
   [[nodiscard]] const EkfMatrix& covariance() const noexcept { return P_; }
   [[nodiscard]] EkfVector sigmas() const noexcept { return P_.diagonal().cwiseMax(0.0).cwiseSqrt(); }
   [[nodiscard]] double horizontal_sigma_m() const noexcept;
@@ -395,6 +404,19 @@ class Ekf {
   void apply_feedback() noexcept;
   void condition_covariance() noexcept;
   void add_clipping_noise(const ImuIncrement& imu) noexcept;
+  // Propagates the covariance over the increments integrated since the last propagation (if any).
+  void propagate_pending() noexcept;
+
+  // The increments integrated by the mechanization whose covariance propagation is still due.
+  struct PendingPropagation {
+    double dt_s = 0.0;
+    double last_dt_s = 0.0;            // the latest increment's interval
+    EkfState start;                    // the state at the interval's start (for F)
+    Vec3 dtheta_b_rad = Vec3::Zero();  // bias-corrected sums
+    Vec3 dv_b_mps = Vec3::Zero();
+    Mat3 clipping_vel_n = Mat3::Zero();  // clipping noise to add (NED covariance)
+    Mat3 clipping_att_n = Mat3::Zero();
+  };
 
   EkfConfig config_;
   EkfState x_;
@@ -405,6 +427,7 @@ class Ekf {
   Eigen::Matrix<double, ekf::kStateCount, 3> gyro_noise_corr_ =
       Eigen::Matrix<double, ekf::kStateCount, 3>::Zero();
   double gyro_noise_var_radps2_ = 0.0;  // ARW^2 / dt of that output
+  PendingPropagation pending_;
   PrecisionNedIns ins_;
   bool ins_stale_ = false;  // the mechanization must restart from x_.nav (after feedback)
   EkfContext context_;
