@@ -11,6 +11,7 @@ add_library(navgw_gateway
   src/id_list.cpp
   src/config.cpp
   src/navigator.cpp
+  src/delay_aligner.cpp
   src/dr_navigator.cpp
   src/ins_navigator.cpp
   src/planar_navigator.cpp
@@ -74,6 +75,7 @@ if(NAVGW_BUILD_TESTS)
       tests/solution_decoder_test.cpp
       tests/latency_test.cpp
       tests/batch_worker_test.cpp
+      tests/delay_aligner_test.cpp
     LIBS navgw::gateway)
   # End-to-end tests of the command-line contracts run the real binary.
   add_dependencies(gateway_tests navgw)

@@ -38,6 +38,9 @@
 //                     duration_s, field_ned_ut = [n, e, d]
 //   [sensors.gnss]    horizontal_sigma_m, vertical_sigma_m, velocity_sigma_mps, correlation_time_s,
 //                     satellites; [[sensors.gnss.outage]] start_s, duration_s
+//   [sensors.latency_ms] imu, esc, wheels, steering, gear, baro, magnetometer, gnss: each sensor's own
+//                     delay from measurement to transmission (0..1000 ms, default 0), added to the bus
+//                     latency: the frames carry the values of that much earlier
 #include <fmt/format.h>
 
 #include <toml++/toml.h>
@@ -197,8 +200,15 @@ class TomlTable {
   std::set<std::string, std::less<>> used_;
 };
 
+// Each sensor's delay from measurement to transmission (scenario [sensors.latency_ms]).
+struct SensorLatencies {
+  double imu_s = 0.0, esc_s = 0.0, wheels_s = 0.0, steering_s = 0.0, gear_s = 0.0, baro_s = 0.0,
+         magnetometer_s = 0.0, gnss_s = 0.0;
+};
+
 struct Scenario {
   std::string name;
+  SensorLatencies latency;
   std::optional<nav::SegmentTrajectory> segments;
   std::optional<nav::ProfileTrajectory> profile;
   nav::ImuGrade grade = nav::ImuGrade::kIndustrial;
@@ -329,6 +339,23 @@ void read_sensors(TomlTable& t, Scenario& s) {
                                nav::Vec3((*f)[0], (*f)[1], (*f)[2])});
     });
     m->finish();
+  }
+  if (auto l = t.table("latency_ms")) {
+    const auto ms = [&](std::string_view key, double& out_s) {
+      const double v = l->number(key, 0.0);
+      if (!(v >= 0.0 && v <= 1000.0)) l->fail(*l->get(key), key, "expected 0..1000 ms");
+      out_s = v * 1e-3;
+    };
+    SensorLatencies& d = s.latency;
+    ms("imu", d.imu_s);
+    ms("esc", d.esc_s);
+    ms("wheels", d.wheels_s);
+    ms("steering", d.steering_s);
+    ms("gear", d.gear_s);
+    ms("baro", d.baro_s);
+    ms("magnetometer", d.magnetometer_s);
+    ms("gnss", d.gnss_s);
+    l->finish();
   }
   if (auto g = t.table("gnss")) {
     nav::GnssSensorConfig& gnss = c.gnss;
@@ -689,6 +716,22 @@ void run_sim(const SimArgs& a) {
     bits += 47.0 + 8.0 * m->length();
     m->set_latency_ns(std::llround(bits / bitrate * 1e9));
   }
+  // Each sensor's own latency on top: the frame leaves that much after the instant its values describe.
+  const SensorLatencies& lat = scenario.latency;
+  const std::array<std::pair<BusMessage*, double>, 12> sensor_latency{{{&wheel_speeds, lat.wheels_s},
+                                                                       {&wheel_pulses, lat.wheels_s},
+                                                                       {&imu_rates, lat.imu_s},
+                                                                       {&imu_accel, lat.imu_s},
+                                                                       {&esc, lat.esc_s},
+                                                                       {&baro, lat.baro_s},
+                                                                       {&mag, lat.magnetometer_s},
+                                                                       {&gear, lat.gear_s},
+                                                                       {&steering, lat.steering_s},
+                                                                       {&gnss_position, lat.gnss_s},
+                                                                       {&gnss_altitude, lat.gnss_s},
+                                                                       {&gnss_velocity, lat.gnss_s}}};
+  for (const auto& [m, latency_s] : sensor_latency)
+    m->set_latency_ns(m->latency_ns() + std::llround(latency_s * 1e9));
 
   nav::SimulatorConfig config = scenario.sensors;
   using nav::stream_index;

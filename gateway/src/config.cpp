@@ -249,6 +249,13 @@ std::string bus_of(Table& t, const Config& c) {
   return name;
 }
 
+// inputs.<sensor>.delay_s: the sensor's latency, within [0, 1] s.
+double delay_of(Table& t) {
+  const double d = t.opt_number("delay_s", 0.0);
+  if (d < 0.0 || d > 1.0) t.fail(*t.get("delay_s"), "delay_s", "must be within [0, 1] s");
+  return d;
+}
+
 void read_buses(Table& top, Config& c) {
   const toml::node* n = top.get("bus");
   if (n == nullptr) top.fail_here("missing required [[bus]] array of tables");
@@ -295,6 +302,7 @@ void read_inputs(Table& top, Config& c) {
   if (auto t = inputs->sub("wheels")) {
     WheelsConfig w;
     w.bus = bus_of(*t, c);
+    w.delay_s = delay_of(*t);
     w.kind = t->opt_choice("kind", WheelInput::kSpeed,
                            {{"speed", WheelInput::kSpeed}, {"ticks", WheelInput::kTicks}});
     static constexpr std::array<const char*, 4> kNames{"front_left", "front_right", "rear_left",
@@ -326,6 +334,7 @@ void read_inputs(Table& top, Config& c) {
   if (auto t = inputs->sub("imu")) {
     ImuConfig m;
     m.bus = bus_of(*t, c);
+    m.delay_s = delay_of(*t);
     m.gyro_unit = t->req_choice<RateUnit>("gyro_unit", kRateUnits);
     m.accel_unit = t->req_choice<AccelUnit>("accel_unit", kAccelUnits);
     m.gyro = {t->signal("gyro_x"), t->signal("gyro_y"), t->signal("gyro_z")};
@@ -338,6 +347,7 @@ void read_inputs(Table& top, Config& c) {
   if (auto t = inputs->sub("esc")) {
     EscConfig e;
     e.bus = bus_of(*t, c);
+    e.delay_s = delay_of(*t);
     e.yaw_rate = t->signal("yaw_rate");
     e.yaw_rate_unit = t->req_choice<RateUnit>("yaw_rate_unit", kRateUnits);
     e.accel_x = t->opt_signal("accel_x");
@@ -349,6 +359,7 @@ void read_inputs(Table& top, Config& c) {
   if (auto t = inputs->sub("baro")) {
     BaroConfigFile b;
     b.bus = bus_of(*t, c);
+    b.delay_s = delay_of(*t);
     b.pressure = t->signal("pressure");
     b.unit = t->req_choice<PressureUnit>(
         "unit", {{"Pa", PressureUnit::kPa}, {"hPa", PressureUnit::kHpa}, {"kPa", PressureUnit::kKpa}});
@@ -364,6 +375,7 @@ void read_inputs(Table& top, Config& c) {
   if (auto t = inputs->sub("magnetometer")) {
     MagConfig m;
     m.bus = bus_of(*t, c);
+    m.delay_s = delay_of(*t);
     m.axis = {t->signal("x"), t->signal("y"), t->signal("z")};
     m.declination_deg = t->opt_number("declination_deg", 0.0);
     m.hard_iron = t->number_array<3>("hard_iron", {0, 0, 0});
@@ -377,6 +389,7 @@ void read_inputs(Table& top, Config& c) {
   if (auto t = inputs->sub("gear")) {
     GearConfig g;
     g.bus = bus_of(*t, c);
+    g.delay_s = delay_of(*t);
     g.signal = t->signal("signal");
     g.reverse = t->string_list("reverse");
     if (g.reverse.empty())
@@ -389,6 +402,7 @@ void read_inputs(Table& top, Config& c) {
   if (auto t = inputs->sub("steering")) {
     SteeringConfig s;
     s.bus = bus_of(*t, c);
+    s.delay_s = delay_of(*t);
     s.signal = t->signal("signal");
     s.ratio = t->req_positive("ratio");
     t->finish();
@@ -408,8 +422,7 @@ void read_inputs(Table& top, Config& c) {
     g.position_sigma_m = t->opt_positive("position_sigma_m", g.position_sigma_m);
     g.height_sigma_m = t->opt_positive("height_sigma_m", g.height_sigma_m);
     g.velocity_sigma_mps = t->opt_positive("velocity_sigma_mps", g.velocity_sigma_mps);
-    g.delay_s = t->opt_number("delay_s", 0.0);
-    if (g.delay_s < 0.0 || g.delay_s > 1.0) t->fail(*t->get("delay_s"), "delay_s", "must be within [0, 1] s");
+    g.delay_s = delay_of(*t);
     if (t->has("stop_after_s")) g.stop_after_s = t->req_positive("stop_after_s");
     t->finish();
     c.gnss = std::move(g);

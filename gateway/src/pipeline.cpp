@@ -12,6 +12,7 @@
 
 #include "navgw/can/dbc_parser.hpp"
 #include "navgw/can/e2e_dbc.hpp"
+#include "navgw/gateway/delay_aligner.hpp"
 #include "navgw/gateway/navigator.hpp"
 #include "navgw/nav/imu_model.hpp"
 #include "navgw/nav/rotation.hpp"
@@ -327,7 +328,7 @@ Pipeline::Pipeline(const Config& config) : impl_(std::make_unique<Impl>()) {
 
   const std::array<double, 3>& m = config.vehicle.imu_mounting_deg;
   im.C_b_v = nav::ImuMounting::from_euler({m[0] * kDeg, m[1] * kDeg, m[2] * kDeg}, nav::Vec3::Zero()).C_b_v;
-  im.navigator = make_navigator(config);
+  im.navigator = with_delay_alignment(make_navigator(config), config);
 
   can::DbcParseResult out_dbc = can::load_dbc(config.output.dbc);
   if (!out_dbc.ok()) {

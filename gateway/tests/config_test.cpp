@@ -113,6 +113,19 @@ TEST(Config, OutOfRangeLatitudeAndWrongTypesAreErrors) {
             std::string::npos);
 }
 
+TEST(Config, InputLatenciesAreReadAndBoundedToOneSecond) {
+  // GIVEN wheel speeds 60 ms and the ESC 15 ms late
+  std::string text = replace(base_config(), "unit = \"km/h\"", "unit = \"km/h\"\ndelay_s = 0.06");
+  text = replace(text, "yaw_rate_unit = \"deg/s\"", "yaw_rate_unit = \"deg/s\"\ndelay_s = 0.015");
+  const Config c = parse_config(text, "/cfg/test.toml");
+  EXPECT_EQ(c.wheels->delay_s, 0.06);
+  EXPECT_EQ(c.esc->delay_s, 0.015);
+  // THEN a latency outside [0, 1] s is refused at its key and position
+  const std::string e = error_of(replace(base_config(), "unit = \"km/h\"", "unit = \"km/h\"\ndelay_s = 1.5"));
+  EXPECT_NE(e.find("/cfg/test.toml:22:11: inputs.wheels.delay_s: must be within [0, 1] s"), std::string::npos)
+      << e;
+}
+
 TEST(Config, DeadReckoningNeedsWheelsAndAHeadingRateSource) {
   const std::string no_rate = replace(
       base_config(),

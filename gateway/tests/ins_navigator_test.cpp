@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -166,6 +167,76 @@ TEST(InsMode, ReplayOfASimulatedDriveWithGnssNavigatesOnTheFilter) {
   EXPECT_GT(r.truth->compared, 9000U);
   EXPECT_LT(r.truth->horizontal_m.rms, 5.0);
   EXPECT_LT(r.truth->heading_deg.rms, 2.0);
+}
+
+// A scenario of six town blocks (stops, 90 degree turns, 50 km/h; parked facing east like the shipped
+// configuration's start) whose wheel-speed frames leave
+// `wheel_latency_ms` after the instant they describe; simulated into `log` and `truth`.
+void simulate_town_blocks(double wheel_latency_ms, const std::string& log, const std::string& truth) {
+  std::string scenario =
+      "name = \"town blocks\"\n[start]\nlat_deg = 48.137154\nlon_deg = 11.576124\n"
+      "h_m = 567\nheading_deg = 90\n[sensors]\ngrade = \"industrial\"\n"
+      "[sensors.latency_ms]\nwheels = " +
+      std::to_string(wheel_latency_ms) + "\n[[segment]]\ntype = \"stop\"\nduration_s = 30\n";
+  for (int i = 0; i < 6; ++i) {
+    scenario += std::string("[[segment]]\ntype = \"speed\"\nspeed_kmh = 50\naccel_mps2 = 2.0\n") +
+                "[[segment]]\ntype = \"straight\"\ndistance_m = 300\n[[segment]]\ntype = \"turn\"\n" +
+                "direction = \"" + (i % 2 == 0 ? "right" : "left") +
+                "\"\nradius_m = 30\nangle_deg = 90\ntransition_s = 1\n" +
+                "[[segment]]\ntype = \"straight\"\ndistance_m = 200\n[[segment]]\ntype = \"speed\"\n" +
+                "speed_mps = 0\naccel_mps2 = 2.0\n[[segment]]\ntype = \"stop\"\nduration_s = 10\n";
+  }
+  const std::string path = test::write_test_config(scenario, "town_blocks.toml");
+  const std::string command = std::string("'") + NAVGW_BINARY + "' sim --scenario '" + path +
+                              "' --gnss --seed 4 --dbc '" + NAVGW_SOURCE_DIR +
+                              "/dbc/vehicle_sensors.dbc' --out-log '" + log + "' --truth '" + truth +
+                              "' 2>/dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+}
+
+TruthComparisonReport replay_town_blocks(const std::string& log, const std::string& truth,
+                                         const std::string& wheel_delay, const std::string& name) {
+  // ins_config() with the wheels' latency and GNSS for the first 150 s
+  std::ifstream in(ins_config());
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  EXPECT_EQ(test::replace_all(text, "signed = false", "signed = false\n" + wheel_delay), 1U);
+  EXPECT_EQ(test::replace_all(text, "min_fix = 3", "min_fix = 3\nstop_after_s = 150"), 1U);
+  const std::string config_path = test::write_test_config(text, name + ".toml");
+  const std::string dir = NAVGW_TEST_OUTPUT_DIR;
+  ReplayOptions o;
+  o.log = log;
+  o.truth = truth;
+  o.out_dir = dir + "/" + name;
+  const ReplayResult r = run_replay(load_config(config_path), o);
+  EXPECT_TRUE(r.truth.has_value());
+  std::printf("%s: %s\n", name.c_str(), describe(*r.truth).c_str());
+  return *r.truth;
+}
+
+// GIVEN six town blocks whose wheel speeds reach the bus 80 ms after the instant they describe (a slow
+// ESC), GNSS for the first 150 s, WHEN replayed with inputs.wheels.delay_s = 0.08, THEN the filter fuses
+// each wheel speed with the IMU of its time and navigates exactly as on the same drive without latency,
+// where fusing on arrival pairs each speed with the IMU of 80 ms later and navigates differently.
+TEST(InsMode, WheelSpeedLatencyIsAlignedToImuTime) {
+  const std::string dir = NAVGW_TEST_OUTPUT_DIR;
+  simulate_town_blocks(80.0, dir + "/late_wheels.log", dir + "/late_wheels_truth.csv");
+  simulate_town_blocks(0.0, dir + "/prompt_wheels.log", dir + "/prompt_wheels_truth.csv");
+  const TruthComparisonReport aligned = replay_town_blocks(
+      dir + "/late_wheels.log", dir + "/late_wheels_truth.csv", "delay_s = 0.08", "aligned");
+  const TruthComparisonReport on_arrival =
+      replay_town_blocks(dir + "/late_wheels.log", dir + "/late_wheels_truth.csv", "", "on_arrival");
+  const TruthComparisonReport prompt =
+      replay_town_blocks(dir + "/prompt_wheels.log", dir + "/prompt_wheels_truth.csv", "", "prompt");
+  EXPECT_NEAR(aligned.horizontal_m.rms, prompt.horizontal_m.rms, 0.01 * prompt.horizontal_m.rms);
+  EXPECT_NEAR(aligned.horizontal_m.max_abs, prompt.horizontal_m.max_abs, 0.01 * prompt.horizontal_m.max_abs);
+  EXPECT_NEAR(aligned.heading_deg.rms, prompt.heading_deg.rms, 0.01 * prompt.heading_deg.rms);
+  // (the latency matters: on arrival the errors differ by several per cent, so the agreement above is the
+  // alignment's doing)
+  EXPECT_GT(std::abs(on_arrival.horizontal_m.rms - prompt.horizontal_m.rms), 0.05 * prompt.horizontal_m.rms);
+  // The output is for the present: the solutions span the drive as without the horizon.
+  EXPECT_NEAR(static_cast<double>(aligned.compared), static_cast<double>(prompt.compared), 20.0);
 }
 
 // GIVEN navigation.mode = "ins" with neither a six-axis IMU nor an ESC yaw rate (heading from odometry),

@@ -48,6 +48,7 @@ enum class SpeedUnit : std::uint8_t { kKmh, kMps, kMph, kRpm, kRadps };
 
 struct WheelsConfig {
   std::string bus;
+  double delay_s = 0.0;  // the sensor's latency: a frame describes the time of its arrival minus this
   WheelInput kind = WheelInput::kSpeed;
   SpeedUnit unit = SpeedUnit::kKmh;
   std::array<std::optional<SignalRef>, 4> wheel;      // FL, FR, RL, RR
@@ -65,6 +66,7 @@ enum class AccelUnit : std::uint8_t { kMps2, kG };
 
 struct ImuConfig {
   std::string bus;
+  double delay_s = 0.0;  // the sensor's latency: a frame describes the time of its arrival minus this
   RateUnit gyro_unit = RateUnit::kDegps;
   AccelUnit accel_unit = AccelUnit::kMps2;
   std::array<SignalRef, 3> gyro;   // body x, y, z (after the sign)
@@ -75,6 +77,7 @@ struct ImuConfig {
 
 struct EscConfig {
   std::string bus;
+  double delay_s = 0.0;  // the sensor's latency: a frame describes the time of its arrival minus this
   RateUnit yaw_rate_unit = RateUnit::kDegps;
   AccelUnit accel_unit = AccelUnit::kMps2;
   SignalRef yaw_rate;  // about body z (down): positive turning right
@@ -87,6 +90,7 @@ enum class BaroModeConfig : std::uint8_t { kHeightChange, kStandard, kQnh, kRefe
 
 struct BaroConfigFile {
   std::string bus;
+  double delay_s = 0.0;  // the sensor's latency: a frame describes the time of its arrival minus this
   SignalRef pressure;
   PressureUnit unit = PressureUnit::kPa;
   BaroModeConfig mode = BaroModeConfig::kReference;  // reference: calibrated at the initial height
@@ -95,6 +99,7 @@ struct BaroConfigFile {
 
 struct MagConfig {
   std::string bus;
+  double delay_s = 0.0;  // the sensor's latency: a frame describes the time of its arrival minus this
   std::array<SignalRef, 3> axis;
   double declination_deg = 0.0;
   std::array<double, 3> hard_iron{};  // subtracted, in the signal's unit
@@ -103,6 +108,7 @@ struct MagConfig {
 
 struct GearConfig {
   std::string bus;
+  double delay_s = 0.0;  // the sensor's latency: a frame describes the time of its arrival minus this
   SignalRef signal;
   std::vector<std::string> reverse;  // value-table labels or integers that mean reverse
   std::vector<std::string> park;
@@ -111,8 +117,9 @@ struct GearConfig {
 
 struct SteeringConfig {
   std::string bus;
-  SignalRef signal;    // steering-wheel angle in degrees; positive right after the sign
-  double ratio = 0.0;  // steering-wheel angle / road-wheel angle
+  double delay_s = 0.0;  // the sensor's latency: a frame describes the time of its arrival minus this
+  SignalRef signal;      // steering-wheel angle in degrees; positive right after the sign
+  double ratio = 0.0;    // steering-wheel angle / road-wheel angle
 };
 
 struct GnssConfig {
