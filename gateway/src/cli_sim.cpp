@@ -27,7 +27,7 @@
 //               "turn" (direction = "left" | "right", radius_m, angle_deg, transition_s), "stop"
 //               (duration_s, park), "grade" (grade_percent, distance_m), "hill" (grade_percent,
 //               length_m, transition_m)
-//   [sensors]  grade = "industrial", gnss = true
+//   [sensors]  grade = "industrial", gnss = true (or a [sensors.gnss] table)
 //   [sensors.wheels]  radius_error_percent = [FL, FR, RL, RR], radius_common_sigma_percent,
 //                     radius_individual_sigma_percent, pulses_per_revolution, speed_noise_mps,
 //                     min_speed_mps; [[sensors.wheels.slip]] wheel = "FL", start_s, duration_s, slip_ratio
@@ -294,7 +294,11 @@ void read_wheels(TomlTable& t, nav::WheelSensorConfig& w) {
 }
 
 void read_sensors(TomlTable& t, Scenario& s) {
-  s.gnss = t.boolean("gnss", s.gnss);
+  // `gnss = true` switches the receiver on with default errors; a [sensors.gnss] table (the same TOML key)
+  // switches it on with its own.
+  const toml::node* gnss_node = t.get("gnss");
+  const bool gnss_table = gnss_node != nullptr && gnss_node->is_table();
+  s.gnss = gnss_table || t.boolean("gnss", s.gnss);
   nav::SimulatorConfig& c = s.sensors;
   if (auto w = t.table("wheels")) {
     read_wheels(*w, c.wheels);
@@ -357,7 +361,7 @@ void read_sensors(TomlTable& t, Scenario& s) {
     ms("gnss", d.gnss_s);
     l->finish();
   }
-  if (auto g = t.table("gnss")) {
+  if (auto g = gnss_table ? t.table("gnss") : std::nullopt) {
     nav::GnssSensorConfig& gnss = c.gnss;
     gnss.horizontal_sigma_m = g->number("horizontal_sigma_m", gnss.horizontal_sigma_m);
     gnss.vertical_sigma_m = g->number("vertical_sigma_m", gnss.vertical_sigma_m);

@@ -325,6 +325,44 @@ radius_error_percent = [1, 1, 1, 1]
   }
 }
 
+// GIVEN the same stop scenario with GNSS switched on by `gnss = true`, by a [sensors.gnss] table, and with
+// 50 ms of wheel-speed latency, THEN each has the GNSS frames, and the late wheels' frames are the prompt
+// ones 50 ms later with the same content.
+TEST(SimCli, ScenarioSensorLatencyAndGnssSwitch) {
+  const std::string base =
+      "name = \"parked\"\n[start]\nlat_deg = 48\nlon_deg = 11\n[[segment]]\n"
+      "type = \"stop\"\nduration_s = 3\n";
+  const std::string err = out_path("latency.err");
+  const auto simulate = [&](const std::string& name, const std::string& sensors) {
+    const std::string file = out_path(name + ".toml");
+    std::ofstream(file) << base << sensors;
+    const std::string log = out_path(name + ".log");
+    EXPECT_EQ(run_binary(
+                  "sim --scenario '" + file + "' --seed 2 --dbc '" + kDbc + "' --out-log '" + log + "'", err),
+              0)
+        << read_file(err);
+    std::string iface;
+    return read_log(log, iface);
+  };
+  const auto prompt = simulate("prompt", "[sensors]\ngnss = true\n");
+  const auto table = simulate("gnss_table", "[sensors.gnss]\nhorizontal_sigma_m = 3\n");
+  const auto late = simulate("late", "[sensors]\ngnss = true\n[sensors.latency_ms]\nwheels = 50\n");
+  constexpr std::uint32_t kGnssPosition = 0x1E0, kWheelSpeeds = 0x0B0, kImuRates = 0x170;
+  EXPECT_EQ(prompt.count(kGnssPosition), 1U);
+  EXPECT_EQ(table.count(kGnssPosition), 1U);
+  ASSERT_EQ(late.at(kWheelSpeeds).t_ns.size(), prompt.at(kWheelSpeeds).t_ns.size());
+  for (std::size_t i = 0; i < late.at(kWheelSpeeds).t_ns.size(); ++i) {
+    EXPECT_EQ(late.at(kWheelSpeeds).t_ns[i] - prompt.at(kWheelSpeeds).t_ns[i], 50'000'000) << i;
+    EXPECT_EQ(late.at(kWheelSpeeds).frames[i].data, prompt.at(kWheelSpeeds).frames[i].data) << i;
+  }
+  EXPECT_EQ(late.at(kImuRates).t_ns, prompt.at(kImuRates).t_ns);
+  // AND a latency beyond a second is refused at its key
+  std::ofstream(out_path("bad_latency.toml")) << base << "[sensors.latency_ms]\nbaro = 1500\n";
+  EXPECT_EQ(run_binary("sim --scenario '" + out_path("bad_latency.toml") + "' --dbc '" + kDbc + "'", err), 1);
+  EXPECT_NE(read_file(err).find("sensors.latency_ms.baro: expected 0..1000 ms"), std::string::npos)
+      << read_file(err);
+}
+
 TEST(SimCli, GrovesProfileDrivesTheSimulatorAndItsGridIsEnforced) {
   const std::string profile = std::string(NAVGW_SHARED_DATA) + "/groves_profiles/Profile_1.csv";
   const std::string truth = out_path("profile_truth.csv");
