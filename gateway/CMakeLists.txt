@@ -12,6 +12,7 @@ add_library(navgw_gateway
   src/config.cpp
   src/navigator.cpp
   src/delay_aligner.cpp
+  src/fallback_navigator.cpp
   src/dr_navigator.cpp
   src/ins_navigator.cpp
   src/planar_navigator.cpp
@@ -76,6 +77,7 @@ if(NAVGW_BUILD_TESTS)
       tests/latency_test.cpp
       tests/batch_worker_test.cpp
       tests/delay_aligner_test.cpp
+      tests/fallback_navigator_test.cpp
     LIBS navgw::gateway)
   # End-to-end tests of the command-line contracts run the real binary.
   add_dependencies(gateway_tests navgw)

@@ -458,8 +458,8 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
   read_buses(top, c);
 
   if (auto t = top.sub("navigation")) {
-    c.navigation.mode = t->opt_choice<std::string>("mode", "dead_reckoning",
-                                                   {{"dead_reckoning", "dead_reckoning"}, {"ins", "ins"}});
+    c.navigation.mode = t->opt_choice<std::string>(
+        "mode", "auto", {{"auto", "auto"}, {"dead_reckoning", "dead_reckoning"}, {"ins", "ins"}});
     c.navigation.imu_grade = t->opt_choice<std::string>("imu_grade", "",
                                                         {{"consumer", "consumer"},
                                                          {"industrial", "industrial"},
@@ -561,6 +561,8 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
   }
   top.finish();
 
+  // "auto": the Kalman filter when its sensors are there (a six-axis IMU or an ESC yaw rate).
+  if (c.navigation.mode == "auto") c.navigation.mode = c.imu || c.esc ? "ins" : "dead_reckoning";
   // The filter's noise model: an industrial MEMS for a six-axis IMU, an ESC cluster otherwise.
   if (c.navigation.imu_grade.empty()) c.navigation.imu_grade = c.imu ? "industrial" : "esc";
   // What the navigators cannot do without.

@@ -19,8 +19,19 @@ constexpr double kStandardGravityMps2 = 9.80665;
 }  // namespace
 
 DeadReckoningNavigator::DeadReckoningNavigator(const DrNavigatorConfig& config)
-    : config_(config), odometer_(config.odometry), detector_(nav::StationaryDetectorConfig{}) {
+    : config_(config),
+      odometer_(config.odometry),
+      detector_(nav::StationaryDetectorConfig{}),
+      initial_heading_sigma_rad_(config.initial_heading_sigma_rad) {
   if (config_.initial_position) start(0.0, *config_.initial_position, config_.initial_heading_rad);
+}
+
+void DeadReckoningNavigator::continue_from(const Solution& s) {
+  start(s.t_s, {s.lat_rad, s.lon_rad, s.h_m}, s.heading_rad);
+  initial_heading_sigma_rad_ = s.sigma_heading_rad;
+  initial_position_sigma_m_ = std::hypot(s.sigma_north_m, s.sigma_east_m);
+  distance_abs_m_ = 0.0;
+  cross_track_sigma_m_ = 0.0;
 }
 
 void DeadReckoningNavigator::start(double t_s, const nav::Geodetic& position, double heading_rad) {
@@ -41,6 +52,15 @@ void DeadReckoningNavigator::start(double t_s, const nav::Geodetic& position, do
   dr_.emplace(dc, init);
   t_start_s_ = t_s;
   last_distance_m_ = 0.0;
+}
+
+// The file comment's sigma_psi(t), t counted from the start or the latest bias estimate.
+double DeadReckoningNavigator::heading_sigma_rad(double t_s) const noexcept {
+  const double t = t_s - std::max(t_start_s_, bias_time_s_);
+  const double sb = bias_sigma_radps();
+  const double arw = config_.gyro_arw_radps_per_rthz;
+  return std::sqrt(initial_heading_sigma_rad_ * initial_heading_sigma_rad_ + sb * sb * t * t +
+                   arw * arw * std::max(t, 0.0));
 }
 
 double DeadReckoningNavigator::bias_sigma_radps() const noexcept {
@@ -184,12 +204,7 @@ void DeadReckoningNavigator::step_dr(double t_s, const std::optional<nav::Vec3>&
   const double ds = std::abs(sol.distance_m - last_distance_m_);
   last_distance_m_ = sol.distance_m;
   distance_abs_m_ += ds;
-  const double t = t_s - std::max(t_start_s_, bias_time_s_);
-  const double sb = bias_sigma_radps();
-  const double sigma_psi =
-      std::sqrt(config_.initial_heading_sigma_rad * config_.initial_heading_sigma_rad + sb * sb * t * t +
-                config_.gyro_arw_radps_per_rthz * config_.gyro_arw_radps_per_rthz * std::max(t, 0.0));
-  cross_track_sigma_m_ += ds * sigma_psi;
+  cross_track_sigma_m_ += ds * heading_sigma_rad(t_s);
 }
 
 void DeadReckoningNavigator::on_gear(double t_s, nav::Gear gear) {
@@ -279,13 +294,9 @@ void DeadReckoningNavigator::fill(double t_s, Solution& out) const {
   out.distance_m = sol.distance_m;
   out.dead_reckoning_s = t_s - t_start_s_;
 
-  const double t = t_s - std::max(t_start_s_, bias_time_s_);
-  const double sb = bias_sigma_radps();
-  out.sigma_heading_rad =
-      std::sqrt(config_.initial_heading_sigma_rad * config_.initial_heading_sigma_rad + sb * sb * t * t +
-                config_.gyro_arw_radps_per_rthz * config_.gyro_arw_radps_per_rthz * std::max(t, 0.0));
+  out.sigma_heading_rad = heading_sigma_rad(t_s);
   const double along = config_.odometer_scale_sigma * distance_abs_m_;
-  const double sigma_h = std::hypot(along, cross_track_sigma_m_);
+  const double sigma_h = std::hypot(initial_position_sigma_m_, std::hypot(along, cross_track_sigma_m_));
   out.sigma_north_m = out.sigma_east_m = sigma_h / std::numbers::sqrt2;
   out.sigma_down_m = baro_height_m_ ? 1.0 : 10.0;
   const double sv = 0.05 + config_.odometer_scale_sigma * std::abs(out.speed_mps);

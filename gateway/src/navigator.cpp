@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "navgw/gateway/dr_navigator.hpp"
+#include "navgw/gateway/fallback_navigator.hpp"
 #include "navgw/gateway/ins_navigator.hpp"
 #include "navgw/gateway/planar_navigator.hpp"
 #include "navgw/nav/sensor_sim.hpp"
@@ -126,9 +127,16 @@ OdometerFromConfig odometer_from(const Config& c) {
 
 std::unique_ptr<Navigator> make_navigator(const Config& config) {
   if (config.navigation.mode == "ins") {
-    // The strapdown filter on a six-axis IMU; the planar filter on an ESC cluster's yaw rate.
-    if (config.imu) return std::make_unique<InsNavigator>(ins_config_from(config));
-    return std::make_unique<PlanarNavigator>(planar_config_from(config));
+    // The strapdown filter on a six-axis IMU; the planar filter on an ESC cluster's yaw rate; dead
+    // reckoning behind either.
+    std::unique_ptr<Navigator> filter;
+    if (config.imu) {
+      filter = std::make_unique<InsNavigator>(ins_config_from(config));
+    } else {
+      filter = std::make_unique<PlanarNavigator>(planar_config_from(config));
+    }
+    return std::make_unique<FallbackNavigator>(
+        std::move(filter), std::make_unique<DeadReckoningNavigator>(dr_config_from(config)));
   }
   return std::make_unique<DeadReckoningNavigator>(dr_config_from(config));
 }

@@ -20,6 +20,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 Config test_config() {
   const std::string text = std::string(R"(
 [navigation]
+mode = "dead_reckoning"
 heading = "gyro"
 [init]
 source = "config"

@@ -141,7 +141,10 @@ enum class HeadingSourceConfig : std::uint8_t { kGyro, kOdometry, kMagnetometer,
 enum class InitSource : std::uint8_t { kConfig, kGnss, kStored };
 
 struct NavigationConfig {
-  std::string mode = "dead_reckoning";   // dead_reckoning | ins (the Kalman filter: six-axis IMU or ESC)
+  // auto (the default: ins when a six-axis IMU or an ESC yaw rate is configured, else dead_reckoning) |
+  // ins (the Kalman filter on the IMU or the ESC, dead reckoning behind it) | dead_reckoning. Loading
+  // resolves auto: the loaded value is ins or dead_reckoning.
+  std::string mode = "auto";
   std::string imu_grade = "industrial";  // ins: the process noise of this IMU grade (nav sensor_sim.hpp);
                                          // default industrial with [inputs.imu], esc without
   HeadingSourceConfig heading = HeadingSourceConfig::kGyro;

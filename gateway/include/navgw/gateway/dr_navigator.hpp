@@ -63,12 +63,18 @@ class DeadReckoningNavigator final : public Navigator {
   void on_timeouts(double t_s, std::uint8_t timed_out) override;
   void fill(double t_s, Solution& out) const override;
 
+  // Restarts dead reckoning at another navigator's solution (position, heading, and their 1-sigma
+  // accuracies as the start of the error budget), as of its time: FallbackNavigator's hand-over from an
+  // invalid filter. The distance restarts at 0.
+  void continue_from(const Solution& s);
+
  private:
   void start(double t_s, const nav::Geodetic& position, double heading_rad);
   void rate_sample(double t_s, const nav::Vec3& omega_radps, bool full_triad);
   void step_dr(double t_s, const std::optional<nav::Vec3>& omega_nb, std::optional<double> yaw_rate);
   void update_standstill(double t_s, bool stationary, const nav::Vec3& omega_radps);
   [[nodiscard]] double bias_sigma_radps() const noexcept;
+  [[nodiscard]] double heading_sigma_rad(double t_s) const noexcept;
 
   DrNavigatorConfig config_;
   nav::WheelOdometer odometer_;
@@ -104,7 +110,9 @@ class DeadReckoningNavigator final : public Navigator {
   std::optional<double> mag_heading_rad_;
 
   // Accuracy bookkeeping.
-  double cross_track_sigma_m_ = 0.0;  // sum |ds| sigma_psi
+  double initial_heading_sigma_rad_;       // at the start of dead reckoning
+  double initial_position_sigma_m_ = 0.0;  // horizontal, at the start
+  double cross_track_sigma_m_ = 0.0;       // sum |ds| sigma_psi
   double distance_abs_m_ = 0.0;
   double last_distance_m_ = 0.0;
 

@@ -1,8 +1,8 @@
 // The INS navigator (navigation.mode = "ins"): the error-state EKF of nav/ekf.hpp on a full 6-axis IMU,
 // aided by wheel odometry (forward speed + non-holonomic constraints), ZUPT/ZARU at standstill,
 // barometric height, magnetic heading and GNSS. A car's ESC cluster (yaw rate + two accelerations) is not
-// enough for the 3-D mechanization: with only an ESC the pipeline keeps DeadReckoningNavigator, and
-// on_esc() here is ignored.
+// enough for the 3-D mechanization: with only an ESC the planar filter (planar_navigator.hpp) runs instead,
+// and on_esc() here is ignored. make_navigator() puts dead reckoning behind it (fallback_navigator.hpp).
 //
 // Life cycle: the filter starts at the first standstill (stationary detector and wheels agree) once a
 // position is known (configured, or the latest GNSS fix): coarse levelling from the mean specific force,
