@@ -498,6 +498,11 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
     } else {
       c.init.heading_configured = false;
     }
+    if (t->has("heading_sigma_deg")) {
+      c.init.heading_sigma_deg = t->req_positive("heading_sigma_deg");
+      if (c.init.heading_sigma_deg > 180.0)
+        t->fail(*t->get("heading_sigma_deg"), "heading_sigma_deg", "must be within (0, 180]");
+    }
     if (t->has("state_file")) c.init.state_file = t->path_value("state_file");
     if (c.init.source == InitSource::kStored && !c.init.state_file)
       t->fail_here("source = \"stored\" needs a state_file");

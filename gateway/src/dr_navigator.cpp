@@ -363,6 +363,7 @@ DrNavigatorConfig dr_config_from(const Config& c) {
         nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
   }
   d.initial_heading_rad = c.init.heading_deg * kDeg;
+  d.initial_heading_sigma_rad = c.init.heading_sigma_deg * kDeg;
   return d;
 }
 

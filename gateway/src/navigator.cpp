@@ -34,6 +34,7 @@ InsNavigatorConfig ins_config_from(const Config& c) {
         nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
   }
   n.initial_heading_rad = c.init.heading_deg * kDeg;
+  n.initial_heading_sigma_rad = c.init.heading_sigma_deg * kDeg;
   n.heading_from_magnetometer = c.mag && (c.navigation.heading == HeadingSourceConfig::kMagnetometer ||
                                           c.navigation.heading == HeadingSourceConfig::kGyroMagnetometer);
   if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
@@ -57,6 +58,7 @@ PlanarNavigatorConfig planar_config_from(const Config& c) {
         nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
   }
   if (c.init.heading_configured) n.initial_heading_rad = c.init.heading_deg * kDeg;
+  n.initial_heading_sigma_rad = c.init.heading_sigma_deg * kDeg;
   n.heading_from_magnetometer = c.mag && (c.navigation.heading == HeadingSourceConfig::kMagnetometer ||
                                           c.navigation.heading == HeadingSourceConfig::kGyroMagnetometer);
   if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;

@@ -126,6 +126,16 @@ TEST(Config, InputLatenciesAreReadAndBoundedToOneSecond) {
       << e;
 }
 
+TEST(Config, HeadingSigmaDefaultsToTwoDegreesAndIsBounded) {
+  EXPECT_EQ(parse_config(base_config(), "/cfg/test.toml").init.heading_sigma_deg, 2.0);
+  const std::string five =
+      replace(base_config(), "heading_deg = 0.0", "heading_deg = 0.0\nheading_sigma_deg = 5");
+  EXPECT_EQ(parse_config(five, "/cfg/test.toml").init.heading_sigma_deg, 5.0);
+  const std::string e =
+      error_of(replace(base_config(), "heading_deg = 0.0", "heading_deg = 0.0\nheading_sigma_deg = 200"));
+  EXPECT_NE(e.find("init.heading_sigma_deg: must be within (0, 180]"), std::string::npos) << e;
+}
+
 TEST(Config, DeadReckoningNeedsWheelsAndAHeadingRateSource) {
   const std::string no_rate = replace(
       base_config(),

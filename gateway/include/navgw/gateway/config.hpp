@@ -167,6 +167,8 @@ struct InitConfig {
   double longitude_deg = 0.0;
   double height_m = 0.0;
   double heading_deg = 0.0;
+  // 1 sigma of the configured (or stored) heading: the start of every navigator's heading uncertainty.
+  double heading_sigma_deg = 2.0;
   bool heading_configured = true;  // false: source = "gnss" without heading_deg (heading from the sensors)
   std::optional<std::filesystem::path> state_file;
   StoredCalibration calibration;  // from the state file, when [init] source = "stored"

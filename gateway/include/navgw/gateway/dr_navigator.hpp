@@ -40,7 +40,7 @@ struct DrNavigatorConfig {
   std::optional<nav::Geodetic> initial_position;
   double initial_heading_rad = 0.0;
   // Accuracy model.
-  double initial_heading_sigma_rad = 0.035;  // 2 deg
+  double initial_heading_sigma_rad = 0.035;  // 2 deg, the default of [init] heading_sigma_deg
   double gyro_bias_sigma_radps = 1.7e-3;     // 0.1 deg/s before any calibration
   double gyro_arw_radps_per_rthz = 1.0e-3;   // yaw-rate noise density (ESC class)
   double odometer_scale_sigma = 0.01;        // 1 % tyre radius uncertainty

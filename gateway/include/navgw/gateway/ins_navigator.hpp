@@ -29,8 +29,8 @@ struct InsNavigatorConfig {
   double speed_scale = 1.0;  // converts the wheel signal unit to the odometer's input unit
   std::optional<nav::Geodetic> initial_position;  // nullopt: the first GNSS fix
   double initial_heading_rad = 0.0;
-  double initial_heading_sigma_rad = 0.1;
-  bool heading_from_magnetometer = false;  // coarse heading and updates from the magnetometer
+  double initial_heading_sigma_rad = 0.035;  // 2 deg, the default of [init] heading_sigma_deg
+  bool heading_from_magnetometer = false;    // coarse heading and updates from the magnetometer
   double declination_rad = 0.0;
   bool has_baro = false;
   double min_course_speed_mps = 3.0;  // in-motion start: GNSS course as the heading above this speed

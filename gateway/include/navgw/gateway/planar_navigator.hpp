@@ -25,7 +25,7 @@ struct PlanarNavigatorConfig {
   std::optional<nav::Geodetic> initial_position;  // nullopt: the first GNSS fix
   std::optional<double> initial_heading_rad;      // nullopt: magnetometer or GNSS course
   double initial_position_sigma_m = 10.0;
-  double initial_heading_sigma_rad = 0.1;
+  double initial_heading_sigma_rad = 0.035;  // 2 deg, the default of [init] heading_sigma_deg
   bool heading_from_magnetometer = false;
   double declination_rad = 0.0;
   bool has_baro = false;
