@@ -27,6 +27,7 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   const EkfInitialSigma& s = config_.initial;
   EkfVector sigma;
   sigma.segment<3>(kPos).setConstant(s.position_m);
+  if (initial.sigma_height_m > 0.0) sigma(kPos + 2) = initial.sigma_height_m;
   sigma.segment<3>(kVel).setConstant(s.velocity_mps);
   // dpsi is resolved in NED: its north and east components tilt the body, the down component is heading.
   sigma.segment<3>(kAtt) = Vec3(initial.sigma_level_rad, initial.sigma_level_rad, initial.sigma_heading_rad);
@@ -37,6 +38,7 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   sigma(kBaroBias) = s.baro_bias_m;
   P_ = sigma.cwiseAbs2().asDiagonal();
   if (initial.level_from_specific_force) correlate_level_with_accel_bias(initial.sigma_level_rad);
+  if (initial.baro_bias_from_height) correlate_baro_bias_with_height();
   dx_.setZero();
   gyro_noise_corr_.setZero();
   f_reference_b_mps2_ = -(x_.nav.C_b_n.transpose() * gravity_n(x_.nav.pos));
@@ -75,6 +77,20 @@ void Ekf::correlate_level_with_accel_bias(double sigma_level_rad) noexcept {
   P_.block<2, 2>(kAtt, kAtt) = P_bias_part + noise_var * Eigen::Matrix2d::Identity();
   P_.block<2, 3>(kAtt, kAccelBias) = P_psi_ba;
   P_.block<3, 2>(kAccelBias, kAtt) = P_psi_ba.transpose();
+}
+
+// A baro bias calibrated at the initial height, b^ = z - h^ with the reading z = h + b + n (baro_model),
+// has the error db = b^ - b = -(h^ - h) + n = dr_D + n (dr_D = -(h^ - h), ekf.hpp): the height's error
+// plus the reading's noise. With independent priors the baro readings, which observe dr_D - db = -n,
+// would merge the two priors as if they were two independent estimates of one error: the height would
+// seem known to (1 / sigma_h^2 + 1 / sigma_b^2)^(-1/2), better than its source, and later height
+// measurements (GNSS) would be weighed against that phantom information. So P_bb = P_DD + sigma_n^2 and
+// the bias inherits the height's row, with sigma_n the baro measurement noise.
+void Ekf::correlate_baro_bias_with_height() noexcept {
+  const double var_n = config_.noise.baro_height_m * config_.noise.baro_height_m;
+  P_.row(kBaroBias) = P_.row(kPos + 2);
+  P_.col(kBaroBias) = P_.col(kPos + 2);
+  P_(kBaroBias, kBaroBias) = P_(kPos + 2, kPos + 2) + var_n;
 }
 
 template <int M>

@@ -47,6 +47,13 @@ SimulatorConfig simulator_config(const DriveOptions& o) {
   return sc;
 }
 
+// The simulated GNSS position error sampled at the fix rate is AR(1) with this coefficient, exp(-dt / tau)
+// (0: white).
+double gnss_error_ar1_coefficient(const SimulatorConfig& sc) {
+  const double dt_s = static_cast<double>(sc.period_ns[stream_index(SimStream::kGnss)]) * 1e-9;
+  return sc.gnss.correlation_time_s > 0.0 ? std::exp(-dt_s / sc.gnss.correlation_time_s) : 0.0;
+}
+
 EkfConfig filter_config(const SimulatorConfig& sc, const DriveOptions& o) {
   EkfConfig c;
   c.process = process_noise_from_imu(sc.imu, o.bias_inflation);
@@ -63,6 +70,15 @@ EkfConfig filter_config(const SimulatorConfig& sc, const DriveOptions& o) {
     c.imu_range.gyro_radps = sc.imu.gyro.range;
     c.imu_range.accel_mps2 = sc.imu.accel.range;
   }
+  // The baro bias follows the weather: the simulated barometer's random walk and its trend (baro.hpp: ~0.1-1
+  // hPa per hour), whose size the filter may know but not its sign or persistence. An unknown trend r
+  // drifts the bias by r T over the unaided time T, the variance a random walk of PSD r^2 T also reaches
+  // after T; both in metres through the ISA pressure gradient at the start.
+  const double p_pa = isa_pressure_pa(test_drive(0.0).start.pos.h_m);
+  const double m_per_pa = isa_pressure_altitude_m(p_pa - 0.5) - isa_pressure_altitude_m(p_pa + 0.5);
+  const double unaided_s = std::max(kRestS + o.drive_duration_s - o.gnss_off_after_s, 0.0);
+  const double rw = sc.baro.weather_random_walk_pa_per_sqrt_s, trend = sc.baro.weather_drift_pa_per_s;
+  c.process.baro_bias_rw_m_per_rts = m_per_pa * std::sqrt(rw * rw + trend * trend * unaided_s);
   if (o.matched_models) {
     // Every measurement noise from the simulated sensor itself, so that the NEES tests the filter's models:
     // the odometer speed is the mean of the two rear wheels' white noise; the simulated car has no side
@@ -70,16 +86,13 @@ EkfConfig filter_config(const SimulatorConfig& sc, const DriveOptions& o) {
     // variance on an exact measurement leaves the true error below P, the NEES below the band); the
     // simulated IMU does not vibrate, so the zero-rate update sees the gyro's white noise of one output
     // (Groves (2013) §4.4.3: sigma = ARW / sqrt(dt)); the radii are constant (no scale random walk); the
-    // baro noise and its weather random walk in metres through the ISA pressure gradient at the start.
+    // baro noise in metres through the ISA pressure gradient at the start.
     c.noise.odometer_speed_mps = sc.wheels.speed_noise_sigma_mps / std::sqrt(2.0);
     c.noise.odometer_speed_rel = 0.0;
     c.noise.nhc_lateral_mps = c.noise.nhc_vertical_mps = 0.001;
     c.noise.zero_rate_radps = sc.imu.gyro.noise_density / std::sqrt(dt);
     c.process.odo_scale_rw_per_rts = 0.0;
-    const double p_pa = isa_pressure_pa(test_drive(0.0).start.pos.h_m);
-    const double m_per_pa = isa_pressure_altitude_m(p_pa - 0.5) - isa_pressure_altitude_m(p_pa + 0.5);
     c.noise.baro_height_m = sc.baro.noise_sigma_pa * m_per_pa;
-    c.process.baro_bias_rw_m_per_rts = sc.baro.weather_random_walk_pa_per_sqrt_s * m_per_pa;
   } else {
     // Margins as a real installation needs them: the odometer and constraints also carry the per-wheel
     // radius differences and the body roll, the ZARU 1.5 x the white gyro noise for idle vibration.
@@ -119,6 +132,7 @@ class Driver {
         gnss_deweight_(
             std::sqrt(1.0 + 2.0 * sc.gnss.correlation_time_s /
                                 (static_cast<double>(sc.period_ns[stream_index(SimStream::kGnss)]) * 1e-9))),
+        first_fix_sigma_scale_(std::sqrt(1.0 + gnss_error_ar1_coefficient(sc))),
         ekf_(filter_config(sc, o)),
         detector_(StationaryDetectorConfig{}),
         odometer_([&] {
@@ -179,7 +193,11 @@ class Driver {
     init.sigma_level_rad = a.sigma_level_rad;
     init.sigma_heading_rad = a.sigma_heading_rad;
     init.level_from_specific_force = true;
-    if (baro_height_m_) init.baro_bias_m = *baro_height_m_ - fix_->pos.h_m;
+    init.sigma_height_m = first_fix_sigma_scale_ * fix_->vertical_accuracy_m;
+    if (baro_height_m_) {
+      init.baro_bias_m = *baro_height_m_ - fix_->pos.h_m;  // the gateway's "reference" calibration
+      init.baro_bias_from_height = true;
+    }
     ekf_.initialize(init);
   }
 
@@ -256,9 +274,18 @@ class Driver {
   }
 
   DriveOptions options_;
-  // The filter treats GNSS position errors as white; a Gauss-Markov error of correlation time tau sampled
-  // every dt carries the information of white noise with sigma sqrt(1 + 2 tau / dt) as large.
+  // The filter treats GNSS position errors as white. For a first-order Gauss-Markov error of correlation
+  // time tau sampled every dt (an AR(1) sequence, phi = exp(-dt / tau)) the inverse covariance is
+  // tridiagonal, and the best linear unbiased estimate of a constant seen through it weighs the interior
+  // samples by (1 - phi) / ((1 + phi) sigma^2) and the two end samples by 1 / ((1 + phi) sigma^2). So each
+  // fix carries the information of white noise with sigma sqrt((1 + phi) / (1 - phi)) ~ sqrt(1 + 2 tau / dt)
+  // as large (gnss_deweight_), and the fix the filter starts from, the sequence's first, that of sigma
+  // sqrt(1 + phi) (first_fix_sigma_scale_: sqrt(2) for tau >> dt, 1 for white errors): the initial height's
+  // sigma. Over 4000 simulated GNSS sequences (2 m, 30 s, 10 Hz, 340 s; `nav_ekf_accuracy floor`) the
+  // height offset so estimated has 0.776 m rms; starting from the fix's own accuracy, 0.791 m; as one more
+  // interior fix, 0.789 m; the exact estimate (which also weighs the last fix), 0.761 m.
   double gnss_deweight_ = 1.0;
+  double first_fix_sigma_scale_ = 1.0;
   Ekf ekf_;
   StationaryDetector detector_;
   WheelOdometer odometer_;
@@ -269,6 +296,17 @@ class Driver {
   MagneticReference mag_reference_;
   MagnetometerCalibration mag_calibration_;
   FaultResult faults_;
+};
+
+// Mean error of the baro readings in a window (DriveResult::baro_drift_after_gnss_m).
+struct BaroErrorWindow {
+  double sum_m = 0.0;
+  int count = 0;
+  void add(double error_m) {
+    sum_m += error_m;
+    ++count;
+  }
+  [[nodiscard]] double mean_m() const { return count > 0 ? sum_m / count : 0.0; }
 };
 
 SegmentTrajectory build(const TrajectorySpec& spec) {
@@ -354,10 +392,21 @@ DriveResult run_drive(const DriveOptions& o) {
   std::size_t next_nees = 0;
   const std::int64_t sample_period_ns = std::llround(o.faults.sample_period_s * 1e9);
   std::vector<DriveSample> samples;
+  std::vector<double> gnss_height_errors_m;  // of the fixes fused
+  BaroErrorWindow baro_at_gnss_off, baro_at_end;
+  const double end_s = kRestS + o.drive_duration_s;
   while (sim.next(e) == SimStatus::kOk) {
     driver.on_epoch(e);
-    if (!e.has(SimStream::kTruth) || !driver.ekf().initialized()) continue;
+    if (!driver.ekf().initialized()) continue;
     const double t = static_cast<double>(e.t_ns) * 1e-9;
+    if (e.has(SimStream::kGnss) && e.gnss.fix && t < o.gnss_off_after_s)
+      gnss_height_errors_m.push_back(e.gnss.pos.h_m - e.truth.nav.pos.h_m);
+    if (e.has(SimStream::kBaro)) {
+      const double baro_error_m = isa_pressure_altitude_m(e.baro.pressure_pa) - e.truth.nav.pos.h_m;
+      if (t < o.gnss_off_after_s && t >= o.gnss_off_after_s - 1.0) baro_at_gnss_off.add(baro_error_m);
+      if (t >= end_s - 1.0) baro_at_end.add(baro_error_m);
+    }
+    if (!e.has(SimStream::kTruth)) continue;
     const EkfState& x = driver.ekf().state();
     const double err = horizontal_error_m(x, e.truth.nav);
     if (t >= o.gnss_off_after_s) {
@@ -398,6 +447,8 @@ DriveResult run_drive(const DriveOptions& o) {
     r.gyro_bias_truth_radps =
         truth.gyro_bias_radps + m.M_g * e.imu.omega_ib_b_radps + m.G_g_radps_per_mps2 * e.imu.f_ib_b_mps2;
   }
+  r.gnss_height_offset_floor_m = ar1_constant_estimate(gnss_height_errors_m, gnss_error_ar1_coefficient(sc));
+  r.baro_drift_after_gnss_m = baro_at_end.mean_m() - baro_at_gnss_off.mean_m();
   const Ekf& f = driver.ekf();
   r.final_horizontal_sigma_m = f.horizontal_sigma_m();
   r.odo_scale_estimate = f.state().odo_scale_error;
@@ -413,6 +464,22 @@ DriveResult run_drive(const DriveOptions& o) {
   r.faults.baro_bias_sigma_m = f.sigmas()(ekf::kBaroBias);
   r.faults.clipped_imu_increments = f.clipped_imu_increments();
   return r;
+}
+
+double weighted_constant_estimate(const std::vector<double>& y, double w_first, double w_interior,
+                                  double w_last) {
+  if (y.empty()) return 0.0;
+  if (y.size() == 1) return y.front();
+  double interior = 0.0;
+  for (std::size_t i = 1; i + 1 < y.size(); ++i)
+    interior += y[i];
+  return (w_first * y.front() + w_interior * interior + w_last * y.back()) /
+         (w_first + w_last + w_interior * static_cast<double>(y.size() - 2));
+}
+
+double ar1_constant_estimate(const std::vector<double>& y, double phi) {
+  const double w_end = 1.0 / (1.0 + phi);
+  return weighted_constant_estimate(y, w_end, (1.0 - phi) / (1.0 + phi), w_end);
 }
 
 double nees(const EkfVector& dx, const EkfMatrix& P, int first, int count) {

@@ -95,6 +95,13 @@ struct DriveResult {
   double max_horizontal_error_with_gnss_m = 0.0;  // after the first 30 s of driving
   double max_heading_error_after_gnss_rad = 0.0;  // largest |heading error| since GNSS went off
   double max_height_error_after_gnss_m = 0.0;     // largest |height error| since GNSS went off
+  // What the simulated GNSS and baro errors alone allow for the height (ekf_accuracy.cpp), from the truth:
+  // the best linear unbiased estimate of a constant height offset from the vertical errors of the fixes
+  // fused, first-order Gauss-Markov with the simulator's correlation time (the height error of an estimator
+  // that knew every height change exactly and used the fixes optimally), and the change of the baro's
+  // error (weather) from GNSS off to the end, each reading's error as the mean over one second.
+  double gnss_height_offset_floor_m = 0.0;
+  double baro_drift_after_gnss_m = 0.0;
   double final_horizontal_error_m = 0.0;
   double final_heading_error_rad = 0.0;
   double final_height_error_m = 0.0;
@@ -134,6 +141,16 @@ struct RestResult {
                                      double heading_error_rad);
 
 [[nodiscard]] DriveResult run_drive(const DriveOptions& options);
+
+// Estimate of a constant c from samples y_i = c + e_i with the first, interior and last samples weighted
+// as given (weights in proportion to information).
+[[nodiscard]] double weighted_constant_estimate(const std::vector<double>& y, double w_first,
+                                                double w_interior, double w_last);
+// The best linear unbiased estimate for e a stationary AR(1) sequence of coefficient phi (a first-order
+// Gauss-Markov error sampled at a fixed rate, phi = exp(-dt / tau)): its inverse covariance is tridiagonal,
+// so the estimate weighs the end samples by 1 / (1 + phi) and the interior ones by (1 - phi) / (1 + phi)
+// (the plain mean for white errors, phi = 0).
+[[nodiscard]] double ar1_constant_estimate(const std::vector<double>& y, double phi);
 
 // Normalised estimation error squared of states [first, first + count): dx^T P^-1 dx over that block.
 [[nodiscard]] double nees(const EkfVector& dx, const EkfMatrix& P, int first, int count);

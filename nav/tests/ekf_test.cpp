@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include "ekf_drive.hpp"
 #include "navgw/nav/earth.hpp"
 #include "navgw/nav/rotation.hpp"
@@ -80,6 +82,51 @@ TEST(EkfAlignment, LevelledStartCorrelatesTiltWithTheAccelerometerBias) {
   // AND heading stays independent of the biases
   EXPECT_EQ(P(kAtt + 2, kAccelBias), 0.0);
   EXPECT_EQ(P(kAtt + 2, kAccelBias + 1), 0.0);
+}
+
+TEST(EkfAlignment, BaroBiasCalibratedAtTheInitialHeightSharesTheHeightError) {
+  // GIVEN a filter started at a height of 3 m sigma (horizontal 10 m), its baro bias set from that height
+  // (baro noise 0.5 m), and a second one with the bias as an independent prior of 3 m
+  EkfConfig config;
+  config.initial.position_m = 10.0;
+  config.initial.baro_bias_m = 3.0;
+  config.noise.baro_height_m = 0.5;
+  EkfInitialState init;
+  init.nav.pos = {48.0 * kDegToRad, 11.0 * kDegToRad, 500.0};
+  init.baro_bias_m = 70.0;
+  init.sigma_height_m = 3.0;
+  init.baro_bias_from_height = true;
+  Ekf ekf(config);
+  ekf.initialize(init);
+  EkfInitialState independent_init = init;
+  independent_init.baro_bias_from_height = false;
+  Ekf independent(config);
+  independent.initialize(independent_init);
+  // THEN the bias error is the height error plus the reading's noise: db = dr_D + n
+  const EkfMatrix& P = ekf.covariance();
+  const int kDown = kPos + 2;
+  EXPECT_NEAR(P(kDown, kDown), 9.0, 1e-12);
+  EXPECT_NEAR(P(kBaroBias, kBaroBias), 9.25, 1e-12);
+  EXPECT_NEAR(P(kDown, kBaroBias), 9.0, 1e-12);
+  EXPECT_NEAR(P(kPos, kPos), 100.0, 1e-12);
+  EXPECT_EQ(P(kPos, kBaroBias), 0.0);
+  // AND the baro reading it was calibrated with is predicted to its noise alone (H P H^T = 0.25 m^2)
+  EkfJacobian<1> H;
+  (void)baro_model(ekf.state(), &H);
+  EXPECT_NEAR((H * P * H.transpose())(0, 0), 0.25, 1e-12);
+  // WHEN each fuses one GNSS fix 2 m above the initial height (vertical sigma 3 m)
+  const Geodetic fix{init.nav.pos.lat_rad, init.nav.pos.lon_rad, init.nav.pos.h_m + 2.0};
+  ASSERT_EQ(ekf.update_gnss_position(fix, Vec3(10.0, 10.0, 3.0)).fused, 3U);
+  ASSERT_EQ(independent.update_gnss_position(fix, Vec3(10.0, 10.0, 3.0)).fused, 3U);
+  // THEN the correlated filter moves height and bias together, gain 9 / (9 + 9): the height up 1 m, the
+  // bias down 1 m, so the baro reading is still explained, and the two variances fall alike
+  EXPECT_NEAR(ekf.state().nav.pos.h_m - init.nav.pos.h_m, 1.0, 1e-9);
+  EXPECT_NEAR(ekf.state().baro_bias_m - init.baro_bias_m, -1.0, 1e-9);
+  EXPECT_NEAR(ekf.covariance()(kDown, kDown), 4.5, 1e-9);
+  EXPECT_NEAR(ekf.covariance()(kBaroBias, kBaroBias), 4.75, 1e-9);
+  // AND the independent one moves the height alone: its next baro reading would disagree by 1 m
+  EXPECT_NEAR(independent.state().nav.pos.h_m - init.nav.pos.h_m, 1.0, 1e-9);
+  EXPECT_EQ(independent.state().baro_bias_m, init.baro_bias_m);
 }
 
 TEST(EkfAlignment, ZeroRateNoiseBelowTheGyroWhiteNoiseKeepsTheCovariancePositive) {
@@ -216,6 +263,64 @@ TEST(EkfConsistency, MonteCarloNeesInsideTheChiSquareBand) {
       EXPECT_GT(mean[b][k], band.lower) << blocks[b].name << " at " << o.nees_times_s[k] << " s";
       EXPECT_LT(mean[b][k], band.upper) << blocks[b].name << " at " << o.nees_times_s[k] << " s";
     }
+  }
+}
+
+TEST(EkfDriveHarness, Ar1ConstantEstimateIsTheGeneralisedLeastSquaresEstimate) {
+  // The estimate by hand: y = {1, 2, 4} with phi = 0.5 weighs the ends by 1 / 1.5 and the middle by
+  // 0.5 / 1.5, (2/3 + 2/3 + 8/3) / (5/3) = 2.4; with phi = 0 (white) it is the mean
+  EXPECT_NEAR(test::ar1_constant_estimate({1.0, 2.0, 4.0}, 0.5), 2.4, 1e-12);
+  EXPECT_NEAR(test::ar1_constant_estimate({1.0, 2.0, 4.0}, 0.0), 7.0 / 3.0, 1e-12);  // white: the mean
+  // GIVEN 40 samples 3 + e_i of an AR(1) error, phi = 0.9 (seed printed)
+  const std::uint64_t seed = 5;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  SimRandom random(seed);
+  constexpr int kN = 40;
+  constexpr double kPhi = 0.9;
+  std::vector<double> y(kN);
+  double e = random.normal();
+  for (int i = 0; i < kN; ++i) {
+    y[static_cast<std::size_t>(i)] = 3.0 + e;
+    e = kPhi * e + std::sqrt(1.0 - kPhi * kPhi) * random.normal();
+  }
+  // THEN it equals 1^T S^-1 y / 1^T S^-1 1 with the full covariance S_ij = phi^|i - j|
+  Eigen::MatrixXd S(kN, kN);
+  for (int i = 0; i < kN; ++i)
+    for (int j = 0; j < kN; ++j)
+      S(i, j) = std::pow(kPhi, std::abs(i - j));
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(kN);
+  const Eigen::VectorXd yv = Eigen::Map<const Eigen::VectorXd>(y.data(), kN);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+  const double gls = ones.dot(ldlt.solve(yv)) / ones.dot(ldlt.solve(ones));
+  EXPECT_NEAR(test::ar1_constant_estimate(y, kPhi), gls, 1e-9);
+}
+
+TEST(EkfConsistency, HeightNeesWithCorrelatedGnssInsideTheChiSquareBand) {
+  // GIVEN 20 runs (seeds 300..319) with the simulator's full error models, among them GNSS heights with a
+  // 2 m error correlated over 30 s, which the harness fuses as white with the equivalent sigma and from
+  // whose first fix it starts, the baro bias calibrated at that height; GNSS for 150 s of driving, then
+  // 60 s without
+  constexpr int kRuns = 20;
+  DriveOptions o;
+  o.drive_duration_s = 210.0;
+  o.gnss_off_after_s = kRestS + 150.0;
+  o.nees_times_s = {kRestS + 30.0, kRestS + 90.0, kRestS + 145.0, kRestS + 205.0};
+  std::vector<double> mean(o.nees_times_s.size(), 0.0);
+  for (int run = 0; run < kRuns; ++run) {
+    o.seed = 300 + static_cast<std::uint64_t>(run);
+    const DriveResult r = test::run_drive(o);
+    for (std::size_t k = 0; k < o.nees_times_s.size(); ++k)
+      mean[k] += test::nees(r.nees_error[k], r.nees_covariance[k], kPos + 2, 1) / kRuns;
+  }
+  // THEN the height's mean NEES lies inside the two-sided 95 % band of 1 dof at every evaluation time
+  // (1.74-1.83, above it, when the start took the height sigma of 1.5 m from the configuration and the
+  // bias as an independent prior: the filter counted the starting fix twice)
+  const test::NeesBand band = test::nees_band_95(1, kRuns);
+  for (std::size_t k = 0; k < o.nees_times_s.size(); ++k) {
+    std::printf("height, t = %.0f s: mean NEES %.2f (band %.2f .. %.2f)\n", o.nees_times_s[k], mean[k],
+                band.lower, band.upper);
+    EXPECT_GT(mean[k], band.lower) << "at " << o.nees_times_s[k] << " s";
+    EXPECT_LT(mean[k], band.upper) << "at " << o.nees_times_s[k] << " s";
   }
 }
 

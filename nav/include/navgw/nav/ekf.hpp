@@ -338,6 +338,13 @@ struct EkfInitialState {
   // then not independent of the accelerometer bias: it is the horizontal bias error over g (plus the noise
   // of the mean), and initialize() starts P with that correlation (see Ekf::initialize).
   bool level_from_specific_force = false;
+  // > 0: the 1-sigma of the initial height, overriding EkfInitialSigma::position_m for the down axis (a
+  // height from a GNSS fix has the fix's vertical accuracy, not its horizontal one).
+  double sigma_height_m = 0.0;
+  // baro_bias_m was set as a baro height minus nav.pos.h_m (a "reference" calibration at the initial
+  // height). Its error is then the height's error plus the noise of that baro reading, not independent of
+  // it, and initialize() starts P with that correlation (see Ekf::initialize).
+  bool baro_bias_from_height = false;
 };
 
 class Ekf {
@@ -392,6 +399,7 @@ class Ekf {
                     const Eigen::Matrix<double, M, 1>& variance, int reset_state,
                     const Eigen::Matrix<double, ekf::kStateCount, M>* noise_corr = nullptr) noexcept;
   void correlate_level_with_accel_bias(double sigma_level_rad) noexcept;
+  void correlate_baro_bias_with_height() noexcept;
   void apply_feedback() noexcept;
   void condition_covariance() noexcept;
   void add_clipping_noise(const ImuIncrement& imu) noexcept;
