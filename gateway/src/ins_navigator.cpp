@@ -17,6 +17,8 @@ constexpr double kAlignedTiltSigmaRad = 0.005;  // fine levelling done (0.3 deg)
 // In-motion start: the specific force includes the vehicle's acceleration (up to ~3 m/s^2 in traffic,
 // i.e. ~0.3 rad of apparent tilt, but typically < 0.5 m/s^2 on a cruise), so the levelling is coarse.
 constexpr double kInMotionLevelSigmaRad = 0.05;
+// A fix without a height: its vertical sigma, large enough to carry no information.
+constexpr double kNoHeightSigmaM = 1e4;
 constexpr double kInMotionMaxFixAgeS = 0.5;  // the GNSS velocity must describe the current motion
 constexpr double kZuptIntervalS = 0.02;      // zero-velocity / zero-rate updates at most at 50 Hz
 
@@ -60,7 +62,17 @@ void InsNavigator::initialize(double t_s, const nav::StationaryStatus& rest) {
   init.sigma_level_rad = a.sigma_level_rad;
   init.sigma_heading_rad = a.sigma_heading_rad;
   init.level_from_specific_force = true;  // levelled at rest: the tilt error is the accel bias over g
-  if (baro_height_m_) init.baro_bias_m = *baro_height_m_ - position.h_m;
+  start_filter(t_s, init);
+}
+
+void InsNavigator::start_filter(double t_s, nav::EkfInitialState& init) {
+  // A position from a GNSS fix has the fix's vertical accuracy as its height sigma.
+  if (!config_.initial_position) init.sigma_height_m = fix_sigma_height_m_;
+  if (baro_height_m_) {
+    // The reference calibration at the initial height: the bias error is that height's error.
+    init.baro_bias_m = *baro_height_m_ - init.nav.pos.h_m;
+    init.baro_bias_from_height = true;
+  }
   apply_calibration(config_.calibration, init);
   ekf_.initialize(init);
   start_t_s_ = t_s;
@@ -79,10 +91,7 @@ void InsNavigator::initialize_in_motion(double t_s) {
   init.nav.C_b_n = nav::dcm_from_euler({level.roll_rad, level.pitch_rad, std::atan2(v.y(), v.x())});
   init.sigma_level_rad = kInMotionLevelSigmaRad;
   init.sigma_heading_rad = fix_velocity_sigma_mps_ / std::hypot(v.x(), v.y());
-  if (baro_height_m_) init.baro_bias_m = *baro_height_m_ - init.nav.pos.h_m;
-  apply_calibration(config_.calibration, init);
-  ekf_.initialize(init);
-  start_t_s_ = t_s;
+  start_filter(t_s, init);
   moved_ = true;
 }
 
@@ -202,10 +211,11 @@ void InsNavigator::on_gnss(const GnssSample& sample) {
   fix_t_s_ = sample.t_s;
   fix_velocity_ = sample.v_eb_n_mps;
   fix_velocity_sigma_mps_ = sample.sigma_velocity_mps;
+  // Without a height the vertical component carries no information: a large sigma keeps it harmless.
+  const double sv = sample.h_m ? sample.sigma_vertical_m : kNoHeightSigmaM;
+  fix_sigma_height_m_ = sv;
   if (!ekf_.initialized()) return;
   const double sh = sample.sigma_horizontal_m;
-  // Without a height the vertical component carries no information: a large sigma keeps it harmless.
-  const double sv = sample.h_m ? sample.sigma_vertical_m : 1e4;
   GnssOutcome outcome;
   outcome.add(ekf_.update_gnss_position(pos, nav::Vec3(sh, sh, sv)));
   if (sample.v_eb_n_mps)

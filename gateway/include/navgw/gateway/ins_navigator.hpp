@@ -57,6 +57,8 @@ class InsNavigator final : public Navigator {
  private:
   void initialize(double t_s, const nav::StationaryStatus& rest);
   void initialize_in_motion(double t_s);
+  // The start common to both: height sigma, baro bias, stored calibration.
+  void start_filter(double t_s, nav::EkfInitialState& init);
   void note(const nav::UpdateResult& r, std::uint8_t rejected_event);
 
   InsNavigatorConfig config_;
@@ -77,6 +79,7 @@ class InsNavigator final : public Navigator {
   double fix_t_s_ = -1e9;
   std::optional<nav::Vec3> fix_velocity_;
   double fix_velocity_sigma_mps_ = 0.0;
+  double fix_sigma_height_m_ = 0.0;  // of the latest fix
   double last_gnss_t_s_ = -1e9;
   std::optional<double> baro_height_m_;
   std::optional<double> mag_heading_rad_;
