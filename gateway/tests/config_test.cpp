@@ -126,6 +126,23 @@ TEST(Config, InputLatenciesAreReadAndBoundedToOneSecond) {
       << e;
 }
 
+TEST(Config, AutoModeRunsTheFilterWhenItsSensorsAreThere) {
+  // GIVEN no navigation.mode: with the ESC yaw rate the filter (the planar one) runs
+  EXPECT_EQ(parse_config(base_config(), "/cfg/test.toml").navigation.mode, "ins");
+  // AND without any rate sensor (heading from differential odometry) dead reckoning does
+  std::string text = replace(base_config(),
+                             "[inputs.esc]\nbus = \"vehicle\"\nyaw_rate = \"-ESC_KINEMATICS.YAW_RATE\"\n"
+                             "yaw_rate_unit = \"deg/s\"\n",
+                             "");
+  text = replace(text, "[init]", "[navigation]\nmode = \"auto\"\nheading = \"odometry\"\n[init]");
+  EXPECT_EQ(parse_config(text, "/cfg/test.toml").navigation.mode, "dead_reckoning");
+  // AND an explicit mode stays
+  EXPECT_EQ(parse_config(replace(base_config(), "[init]", "[navigation]\nmode = \"dead_reckoning\"\n[init]"),
+                         "/cfg/test.toml")
+                .navigation.mode,
+            "dead_reckoning");
+}
+
 TEST(Config, HeadingSigmaDefaultsToTwoDegreesAndIsBounded) {
   EXPECT_EQ(parse_config(base_config(), "/cfg/test.toml").init.heading_sigma_deg, 2.0);
   const std::string five =

@@ -126,7 +126,7 @@ TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
 // simulated GNSS receiver mapped, its relative paths made absolute, written next to the test's outputs.
 std::string ins_config() {
   std::string text = test::shipped_config_text("vehicle_sensors.toml");
-  test::replace_all(text, "mode = \"dead_reckoning\"", "mode = \"ins\"");
+  EXPECT_EQ(test::replace_all(text, "mode = \"auto\"", "mode = \"ins\""), 1U);
   test::replace_all(text, "../../dbc/", std::string(NAVGW_SOURCE_DIR) + "/dbc/");
   test::replace_all(text, "[output]", R"([inputs.gnss]
 bus = "vehicle"
