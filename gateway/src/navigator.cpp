@@ -23,8 +23,11 @@ InsNavigatorConfig ins_config_from(const Config& c) {
   n.odometry = odometer.odometry;
   n.speed_scale = odometer.speed_scale;
   // config.cpp accepts only the grade names parse_imu_grade knows.
-  const nav::ImuGrade grade = *nav::parse_imu_grade(c.navigation.imu_grade);
-  n.ekf.process = nav::process_noise_from_imu(nav::imu_grade_config(grade), kBiasInflation);
+  const nav::ImuSensorConfig imu = nav::imu_grade_config(*nav::parse_imu_grade(c.navigation.imu_grade));
+  n.ekf.process = nav::process_noise_from_imu(imu, kBiasInflation);
+  // The bias priors from the grade as well: a consumer gyro's turn-on bias (~200 deg/h) is far outside the
+  // defaults' 25 deg/h, and a filter that is sure of a wrong bias calibrates the wrong states.
+  n.ekf.initial = nav::initial_sigma_from_imu(imu);
   n.ekf.max_horizontal_sigma_m = c.navigation.max_position_sigma_m;
   n.ekf.imu_range.gyro_radps = c.imu->gyro_range * si_scale(c.imu->gyro_unit);
   n.ekf.imu_range.accel_mps2 = c.imu->accel_range * si_scale(c.imu->accel_unit);

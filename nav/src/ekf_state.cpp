@@ -124,6 +124,13 @@ EkfProcessNoise process_noise_from_imu(const ImuSensorConfig& imu, double bias_i
   return n;
 }
 
+EkfInitialSigma initial_sigma_from_imu(const ImuSensorConfig& imu) noexcept {
+  EkfInitialSigma s;
+  s.gyro_bias_radps = std::hypot(imu.gyro.turn_on_bias_sigma, imu.gyro.bias_instability_sigma);
+  s.accel_bias_mps2 = std::hypot(imu.accel.turn_on_bias_sigma, imu.accel.bias_instability_sigma);
+  return s;
+}
+
 CoarseAlignment coarse_alignment(const Vec3& mean_f_ib_b_mps2, double heading_rad, double sigma_heading_rad,
                                  double accel_bias_sigma_mps2, double mean_f_noise_sigma_mps2) noexcept {
   const LevelAttitude level = level_from_specific_force(mean_f_ib_b_mps2);

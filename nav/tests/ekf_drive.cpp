@@ -50,9 +50,7 @@ SimulatorConfig simulator_config(const DriveOptions& o) {
 EkfConfig filter_config(const SimulatorConfig& sc, const DriveOptions& o) {
   EkfConfig c;
   c.process = process_noise_from_imu(sc.imu, o.bias_inflation);
-  c.initial.gyro_bias_radps = std::hypot(sc.imu.gyro.turn_on_bias_sigma, sc.imu.gyro.bias_instability_sigma);
-  c.initial.accel_bias_mps2 =
-      std::hypot(sc.imu.accel.turn_on_bias_sigma, sc.imu.accel.bias_instability_sigma);
+  c.initial = initial_sigma_from_imu(sc.imu);
   c.initial.position_m = 1.5;
   c.initial.velocity_mps = 0.05;
   c.initial.odo_scale = 0.03;

@@ -322,5 +322,24 @@ TEST(EkfFaults, WheelSlipSpikeOnTheOdometerIsRejected) {
   EXPECT_EQ(clean.health[sensor_index(EkfSensor::kOdometer)].rejected, 0U);
   EXPECT_LT(slipping.max_horizontal_error_after_gnss_m, clean.max_horizontal_error_after_gnss_m + 0.5);
 }
+
+TEST(EkfConfig, InitialBiasSigmasAreTheGradesTurnOnBiasAndInstability) {
+  // GIVEN the consumer grade: gyro turn-on 200 deg/h and instability 10 deg/h, accelerometer 1 mg and
+  // 0.05 mg (sensor_sim.cpp)
+  const ImuSensorConfig imu = imu_grade_config(ImuGrade::kConsumer);
+  // WHEN the filter's initial sigmas are derived from it
+  const EkfInitialSigma s = initial_sigma_from_imu(imu);
+  // THEN the bias sigmas are the root sum of squares: sqrt(200^2 + 10^2) = 200.25 deg/h and
+  // sqrt(1^2 + 0.05^2) = 1.0012492 mg
+  EXPECT_NEAR(s.gyro_bias_radps, 200.2498 * kDegPerHour, 1e-4 * kDegPerHour);
+  EXPECT_NEAR(s.accel_bias_mps2, 1.0012492e-3 * 9.80665, 1e-9);  // standard gravity per g
+  // AND the sigmas that describe the installation keep their defaults
+  const EkfInitialSigma defaults;
+  EXPECT_EQ(s.position_m, defaults.position_m);
+  EXPECT_EQ(s.level_rad, defaults.level_rad);
+  EXPECT_EQ(s.odo_scale, defaults.odo_scale);
+  EXPECT_EQ(s.mount_rad, defaults.mount_rad);
+  EXPECT_EQ(s.baro_bias_m, defaults.baro_bias_m);
+}
 }  // namespace
 }  // namespace navgw::nav

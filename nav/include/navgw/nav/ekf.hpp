@@ -143,6 +143,11 @@ struct EkfInitialSigma {
   double baro_bias_m = 50.0;
 };
 
+// Initial sigmas for a simulated IMU grade (sensor_sim.hpp): each bias sigma is the grade's turn-on bias (the
+// power-up offset the filter has to find) combined with its bias instability; the other sigmas keep their
+// defaults above, which describe the installation, not the IMU.
+[[nodiscard]] EkfInitialSigma initial_sigma_from_imu(const ImuSensorConfig& imu) noexcept;
+
 enum class EkfSensor : std::uint8_t {
   kOdometer,      // forward speed at the vehicle reference point
   kNonHolonomic,  // zero lateral and vertical velocity of the reference point (vehicle frame)
