@@ -32,6 +32,19 @@ void apply_calibration(const StoredCalibration& c, nav::EkfInitialState& init) {
 
 }  // namespace
 
+AlignedFix align_late_fix(const nav::Geodetic& position, const std::optional<nav::Vec3>& v_n_mps,
+                          double age_s, const nav::Vec3& v_now_n_mps, const nav::Vec3& a_now_n_mps) noexcept {
+  AlignedFix out{position, v_n_mps};
+  if (!(age_s > 0.0)) return out;
+  const nav::RadiiOfCurvature radii = nav::radii_of_curvature(position.lat_rad);
+  out.position.lat_rad += v_now_n_mps.x() * age_s / (radii.R_N_m + position.h_m);
+  out.position.lon_rad +=
+      v_now_n_mps.y() * age_s / ((radii.R_E_m + position.h_m) * std::cos(position.lat_rad));
+  out.position.h_m -= v_now_n_mps.z() * age_s;
+  if (out.v_n_mps) *out.v_n_mps += a_now_n_mps * age_s;
+  return out;
+}
+
 InsNavigator::InsNavigator(const InsNavigatorConfig& config)
     : config_(config),
       ekf_(config.ekf),
@@ -187,20 +200,24 @@ void InsNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
 }
 
 void InsNavigator::on_gnss(const GnssSample& sample) {
-  nav::Geodetic pos{sample.lat_rad, sample.lon_rad,
-                    sample.h_m.value_or(fix_ ? fix_->h_m : ekf_.state().nav.pos.h_m)};
-  if (ekf_.initialized() && sample.age_s > 0.0) {
-    // Time alignment of a late fix: the antenna has moved on by v * age since (first order in the age;
-    // the receiver latency is ~0.1 s, over which the velocity is constant to centimetres).
-    const nav::Vec3& v = ekf_.state().nav.v_eb_n_mps;
-    const nav::RadiiOfCurvature radii = nav::radii_of_curvature(pos.lat_rad);
-    pos.lat_rad += v.x() * sample.age_s / (radii.R_N_m + pos.h_m);
-    pos.lon_rad += v.y() * sample.age_s / ((radii.R_E_m + pos.h_m) * std::cos(pos.lat_rad));
-    pos.h_m -= v.z() * sample.age_s;
+  AlignedFix fix{
+      {sample.lat_rad, sample.lon_rad, sample.h_m.value_or(fix_ ? fix_->h_m : ekf_.state().nav.pos.h_m)},
+      sample.v_eb_n_mps};
+  if (ekf_.initialized()) {
+    // The kinematic acceleration a = C_b_n f_ib_b + g (Groves (2013) eq. 5.54 without the Coriolis term,
+    // 2 omega_ie x v < 3e-3 m/s^2 at road speeds).
+    const nav::NavState& n = ekf_.state().nav;
+    const nav::Vec3 a_n = n.C_b_n * ekf_.f_ib_b_mps2() + nav::gravity_n(n.pos);
+    fix = align_late_fix(fix.position, fix.v_n_mps, sample.age_s, n.v_eb_n_mps, a_n);
+  } else if (fix.v_n_mps) {
+    // Before the filter starts (an in-motion start takes this fix) the fix's own velocity carries it
+    // forward; its acceleration is not known yet.
+    fix = align_late_fix(fix.position, fix.v_n_mps, sample.age_s, *fix.v_n_mps, nav::Vec3::Zero());
   }
+  const nav::Geodetic& pos = fix.position;
   fix_ = pos;
   fix_t_s_ = sample.t_s;
-  fix_velocity_ = sample.v_eb_n_mps;
+  fix_velocity_ = fix.v_n_mps;
   fix_velocity_sigma_mps_ = sample.sigma_velocity_mps;
   if (!ekf_.initialized()) return;
   const double sh = sample.sigma_horizontal_m;
@@ -208,9 +225,8 @@ void InsNavigator::on_gnss(const GnssSample& sample) {
   const double sv = sample.h_m ? sample.sigma_vertical_m : 1e4;
   GnssOutcome outcome;
   outcome.add(ekf_.update_gnss_position(pos, nav::Vec3(sh, sh, sv)));
-  if (sample.v_eb_n_mps)
-    outcome.add(
-        ekf_.update_gnss_velocity(*sample.v_eb_n_mps, nav::Vec3::Constant(sample.sigma_velocity_mps)));
+  if (fix.v_n_mps)
+    outcome.add(ekf_.update_gnss_velocity(*fix.v_n_mps, nav::Vec3::Constant(sample.sigma_velocity_mps)));
   set_event(events_, kGnssRejected, outcome.rejected);
   if (outcome.used) {
     used_.mark(kSensorGnss, sample.t_s);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "navgw/gateway/config.hpp"
 #include "navgw/gateway/replay.hpp"
@@ -120,6 +121,96 @@ TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
   EXPECT_NE(end.gyro_bias_z_radps, 0.0);
   EXPECT_NE(end.baro_bias_m, 0.0);
   EXPECT_GT(end.distance_m, 450.0);
+}
+
+TEST(InsNavigator, LateFixIsCarriedForwardByTheVelocityAndTheAcceleration) {
+  // GIVEN a fix on the equator at 0 m (R_N = a (1 - e^2) = 6335439.327 m, R_E = a = 6378137 m) that is
+  // 0.1 s old, the filter moving at (10, 5, -1) m/s NED and accelerating at (1.5, -0.5, 0.2) m/s^2
+  const nav::Geodetic p{0.0, 0.3, 0.0};
+  const nav::Vec3 v_fix(9.8, 5.1, -1.0);
+  const nav::Vec3 v_now(10.0, 5.0, -1.0);
+  const nav::Vec3 a_now(1.5, -0.5, 0.2);
+  // WHEN it is aligned to the filter's time
+  const AlignedFix f = align_late_fix(p, v_fix, 0.1, v_now, a_now);
+  // THEN the position moves on by v * 0.1 s: 1 m north, 0.5 m east, 0.1 m up
+  EXPECT_NEAR(f.position.lat_rad, 1.0 / 6335439.327, 1e-13);
+  EXPECT_NEAR(f.position.lon_rad, 0.3 + 0.5 / 6378137.0, 1e-13);
+  EXPECT_NEAR(f.position.h_m, 0.1, 1e-12);
+  // AND the measured velocity by a * 0.1 s
+  ASSERT_TRUE(f.v_n_mps.has_value());
+  EXPECT_NEAR(f.v_n_mps->x(), 9.95, 1e-12);
+  EXPECT_NEAR(f.v_n_mps->y(), 5.05, 1e-12);
+  EXPECT_NEAR(f.v_n_mps->z(), -0.98, 1e-12);
+  // AND a fix without velocity stays without; a fix of age 0 is unchanged
+  EXPECT_FALSE(align_late_fix(p, std::nullopt, 0.1, v_now, a_now).v_n_mps.has_value());
+  const AlignedFix now = align_late_fix(p, v_fix, 0.0, v_now, a_now);
+  EXPECT_EQ(now.position.lat_rad, p.lat_rad);
+  EXPECT_EQ(now.position.lon_rad, p.lon_rad);
+  EXPECT_EQ(now.position.h_m, p.h_m);
+  EXPECT_EQ(*now.v_n_mps, v_fix);
+}
+
+// The INS navigator on a simulated start and 20 s of acceleration at 1 m/s^2 to 20 m/s (industrial IMU,
+// seed 9), each 10 Hz GNSS fix handed over `latency_s` after its time with age_s = latency_s; the solution
+// at the end of the acceleration.
+Solution accelerating_with_late_gnss(double latency_s) {
+  nav::TrajectorySpec spec;
+  spec.start.pos = {48.137154 * kDegToRad, 11.576124 * kDegToRad, 567.0};
+  spec.segments = {nav::StopSegment{30.0, true}, nav::SpeedSegment{20.0, 1.0},
+                   nav::StraightSegment{50.0, 0.0}};
+  nav::TrajectoryBuildResult built = nav::SegmentTrajectory::build(spec);
+  EXPECT_TRUE(built.ok());
+  nav::TrajectorySampler sampler(*built.trajectory);
+  nav::SimulatorConfig sc = nav::default_simulator_config(nav::ImuGrade::kIndustrial);
+  sc.period_ns[nav::stream_index(nav::SimStream::kGnss)] = 100'000'000;
+  nav::VehicleSimulator sim(sampler, sc, 9);
+  InsNavigatorConfig config;
+  config.odometry.geometry = spec.vehicle.geometry;
+  config.initial_heading_sigma_rad = 0.03;
+  InsNavigator navigator(config);
+  std::vector<GnssSample> pending;
+  Solution out;
+  nav::SimEpoch e;
+  while (sim.next(e) == nav::SimStatus::kOk && e.t_s <= 50.0) {
+    if (e.has(nav::SimStream::kImu)) navigator.on_imu({e.t_s, e.imu.omega_ib_b_radps, e.imu.f_ib_b_mps2});
+    if (e.has(nav::SimStream::kWheels)) {
+      WheelSample w;
+      w.t_s = e.t_s;
+      w.speed = e.wheels.speed_mps;
+      w.valid = {true, true, true, true};
+      navigator.on_wheels(w);
+    }
+    if (e.has(nav::SimStream::kGnss) && e.gnss.fix) {
+      GnssSample g{e.t_s, e.gnss.pos.lat_rad, e.gnss.pos.lon_rad, e.gnss.pos.h_m, e.gnss.v_eb_n_mps};
+      g.sigma_horizontal_m = 8.0;  // the simulated GNSS error is correlated over 30 s
+      g.age_s = latency_s;
+      pending.push_back(g);
+    }
+    while (!pending.empty() && e.t_s >= pending.front().t_s + latency_s - 1e-9) {
+      GnssSample g = pending.front();
+      pending.erase(pending.begin());
+      g.t_s = e.t_s;
+      navigator.on_gnss(g);
+    }
+    navigator.fill(e.t_s, out);
+  }
+  return out;
+}
+
+TEST(InsNavigator, LateGnssWithItsAgeCalibratesTheOdometerAsGnssOnTime) {
+  // GIVEN the same simulated samples with the GNSS fixes on time and 0.2 s late (their age given)
+  // WHEN the navigator accelerates through 20 s of GNSS
+  const Solution on_time = accelerating_with_late_gnss(0.0);
+  const Solution late = accelerating_with_late_gnss(0.2);
+  // THEN the late fixes, carried forward by the filter's velocity and acceleration, calibrate the
+  // odometer scale as the fixes on time do: uncompensated, the 0.2 s old velocity would read 0.2 m/s low
+  // throughout, 2 % of the mean 10 m/s (measured: a scale 0.7 % apart; with it 0.005 %)
+  EXPECT_NEAR(late.odo_scale_error, on_time.odo_scale_error, 1e-3);
+  EXPECT_NEAR(late.speed_mps, on_time.speed_mps, 0.02);
+  // AND the positions agree within a decimetre
+  const nav::Vec3 d = nav::ned_from_geodetic({late.lat_rad, late.lon_rad, late.h_m},
+                                             {on_time.lat_rad, on_time.lon_rad, on_time.h_m});
+  EXPECT_LT(std::hypot(d.x(), d.y()), 0.1);
 }
 
 // The example configuration (gateway/config/vehicle_sensors.toml) switched to the Kalman filter with the

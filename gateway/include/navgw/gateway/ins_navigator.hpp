@@ -23,6 +23,20 @@
 
 namespace navgw::gw {
 
+// A GNSS fix that describes the antenna age_s before the filter's time (the receiver's latency,
+// inputs.gnss.delay_s), carried forward to that time, first order in the age: the position moves on by
+// v age and the velocity changes by a age, with v and a the filter's current NED velocity and acceleration
+// (the second-order terms, a age^2 / 2 and the jerk, are millimetres over a receiver's ~0.1 s latency).
+// Without the velocity term a late fix reads low while the car accelerates: 0.15 m/s at 1.5 m/s^2 and
+// 0.1 s, which the filter takes as an odometer scale error of 1 % at 15 m/s.
+struct AlignedFix {
+  nav::Geodetic position;
+  std::optional<nav::Vec3> v_n_mps;
+};
+[[nodiscard]] AlignedFix align_late_fix(const nav::Geodetic& position,
+                                        const std::optional<nav::Vec3>& v_n_mps, double age_s,
+                                        const nav::Vec3& v_now_n_mps, const nav::Vec3& a_now_n_mps) noexcept;
+
 struct InsNavigatorConfig {
   nav::EkfConfig ekf;
   nav::OdometryConfig odometry;
