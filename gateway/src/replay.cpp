@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <thread>
 #include <variant>
@@ -58,18 +59,24 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   }
   can::CandumpReader reader(*in);
 
-  std::optional<std::vector<TrajectoryPoint>> truth;
-  if (options.truth) {
-    TrajectoryLoad t = load_trajectory_csv(*options.truth);
-    if (!t.ok()) throw std::runtime_error(t.error->to_string(options.truth->string()));
-    truth = std::move(t.points);
-  }
+  // The truth (40 MB of CSV for an hour at 100 Hz) loads beside the replay; the files open once it is in,
+  // before the file writer's first item. A bad truth file fails the replay with its line and column.
+  std::future<std::optional<std::vector<TrajectoryPoint>>> truth =
+      std::async(std::launch::async, [&options]() -> std::optional<std::vector<TrajectoryPoint>> {
+        if (!options.truth) return std::nullopt;
+        TrajectoryLoad t = load_trajectory_csv(*options.truth);
+        if (!t.ok()) throw std::runtime_error(t.error->to_string(options.truth->string()));
+        return std::move(t.points);
+      });
   std::filesystem::create_directories(options.out_dir);
   ReplayFilesOptions fo;
   fo.directory = options.out_dir;
   fo.name = config.file.stem().string();
   fo.utc_minus_t_s = utc_offset_of_log(first_frame_time_s(options.log));
-  ReplayFiles files(fo, std::move(truth));
+  std::optional<ReplayFiles> files;
+  const auto open_files = [&] {
+    if (!files) files.emplace(fo, truth.get());
+  };
 
   const std::filesystem::path nav_log = options.out_dir / "nav.log";
   std::ofstream nav(nav_log, std::ios::trunc);
@@ -83,7 +90,8 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   BatchWorker<WriterItem> file_writer(
       [&](const WriterItem& item) {
         if (const Solution* s = std::get_if<Solution>(&item)) {
-          files.add(*s);
+          open_files();
+          files->add(*s);
           return;
         }
         const OutputFrame& f = std::get<OutputFrame>(item);
@@ -179,10 +187,11 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   si.log = options.log.string();
   si.config = config.file.string();
   si.truth = options.truth ? options.truth->string() : "";
-  files.finish(si, rc);
-  result.files = files.files();
+  open_files();  // a log without solutions
+  files->finish(si, rc);
+  result.files = files->files();
   result.files.insert(result.files.begin(), nav_log);
-  if (files.comparison() != nullptr) result.truth = files.comparison()->report();
+  if (files->comparison() != nullptr) result.truth = files->comparison()->report();
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }

@@ -330,6 +330,33 @@ TEST(InsMode, WheelSpeedLatencyIsAlignedToImuTime) {
   EXPECT_NEAR(static_cast<double>(aligned.compared), static_cast<double>(prompt.compared), 20.0);
 }
 
+// GIVEN a truth file with a bad number on line 3, WHEN a replay compares with it (the truth loads beside
+// the replay), THEN the replay fails with the file, line and field.
+TEST(InsMode, ABadTruthFileFailsTheReplayWithItsLine) {
+  const std::string dir = NAVGW_TEST_OUTPUT_DIR;
+  const std::string truth = dir + "/bad_truth.csv";
+  std::ofstream(truth) << "t,lat_deg,lon_deg,h_m,vn,ve,vd,roll_deg,pitch_deg,yaw_deg\n"
+                       << "1700000000,48.1,11.5,567,0,0,0,0,0,90\n"
+                       << "1700000001,48.1,11.5,5x7,0,0,0,0,0,90\n";
+  const std::string log = dir + "/short_drive.log";
+  const std::string command = std::string("'") + NAVGW_BINARY + "' sim urban --duration 5 --dbc '" +
+                              NAVGW_SOURCE_DIR + "/dbc/vehicle_sensors.dbc' --out-log '" + log +
+                              "' 2>/dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  ReplayOptions o;
+  o.log = log;
+  o.truth = truth;
+  o.out_dir = dir + "/bad_truth_replay";
+  try {
+    (void)run_replay(load_config(ins_config()), o);
+    ADD_FAILURE() << "replayed against a bad truth file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_truth.csv:3: field 4 (h_m): '5x7' is not a number"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // GIVEN navigation.mode = "ins" with neither a six-axis IMU nor an ESC yaw rate (heading from odometry),
 // THEN the configuration is refused with the reason.
 TEST(InsMode, NeedsAnImuOrAnEscYawRate) {
