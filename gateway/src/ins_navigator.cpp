@@ -87,6 +87,9 @@ void InsNavigator::start_filter(double t_s, nav::EkfInitialState& init) {
     init.baro_bias_from_height = true;
   }
   apply_calibration(config_.calibration, init);
+  // The heading above is the vehicle's (configured, magnetic or GNSS course); the IMU's differs by the
+  // mounting yaw, C_b_n = C_v_n C_b_v: turn the attitude about the local vertical by it.
+  init.nav.C_b_n = nav::dcm_from_euler({0.0, 0.0, init.mount_yaw_rad}) * init.nav.C_b_n;
   ekf_.initialize(init);
   start_t_s_ = t_s;
 }

@@ -213,6 +213,41 @@ TEST(InsNavigator, LateGnssWithItsAgeCalibratesTheOdometerAsGnssOnTime) {
   EXPECT_LT(std::hypot(d.x(), d.y()), 0.1);
 }
 
+TEST(InsNavigator, AStoredMountingYawTurnsTheImuAttitudeNotTheVehicleHeading) {
+  // GIVEN a stored calibration whose IMU sits 2 deg yawed in the vehicle, heading configured (seed 5)
+  const nav::TrajectorySpec spec = drive();
+  nav::TrajectoryBuildResult built = nav::SegmentTrajectory::build(spec);
+  ASSERT_TRUE(built.ok());
+  nav::TrajectorySampler sampler(*built.trajectory);
+  nav::VehicleSimulator sim(sampler, nav::default_simulator_config(nav::ImuGrade::kIndustrial), 5);
+  InsNavigatorConfig config;
+  config.odometry.geometry = spec.vehicle.geometry;
+  config.initial_position = spec.start.pos;
+  config.initial_heading_rad = spec.start.heading_rad;
+  config.calibration.mount_yaw_rad = 2.0 * kDegToRad;
+  InsNavigator navigator(config);
+  // WHEN it starts at rest
+  nav::SimEpoch e;
+  while (!navigator.ekf().initialized() && sim.next(e) == nav::SimStatus::kOk) {
+    if (e.has(nav::SimStream::kImu)) navigator.on_imu({e.t_s, e.imu.omega_ib_b_radps, e.imu.f_ib_b_mps2});
+    if (e.has(nav::SimStream::kWheels)) {
+      WheelSample w;
+      w.t_s = e.t_s;
+      w.speed = e.wheels.speed_mps;
+      w.valid = {true, true, true, true};
+      navigator.on_wheels(w);
+    }
+  }
+  ASSERT_TRUE(navigator.ekf().initialized());
+  // THEN the IMU's attitude is the vehicle heading plus the mounting yaw, and the published (vehicle)
+  // heading is the configured one
+  const nav::Euler imu = nav::euler_from_dcm(navigator.ekf().state().nav.C_b_n);
+  EXPECT_NEAR(nav::wrap_pi(imu.yaw_rad - spec.start.heading_rad), 2.0 * kDegToRad, 1e-3);
+  Solution s;
+  navigator.fill(e.t_s, s);
+  EXPECT_NEAR(nav::wrap_pi(s.heading_rad - spec.start.heading_rad), 0.0, 1e-3);
+}
+
 // The example configuration (gateway/config/vehicle_sensors.toml) switched to the Kalman filter with the
 // simulated GNSS receiver mapped, its relative paths made absolute, written next to the test's outputs.
 std::string ins_config() {
