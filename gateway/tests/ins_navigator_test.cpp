@@ -36,6 +36,18 @@ nav::TrajectorySpec drive() {
   return spec;
 }
 
+// A simulator epoch's IMU sample and wheel speeds, as the pipeline hands them over.
+void feed_imu_and_wheels(Navigator& navigator, const nav::SimEpoch& e) {
+  if (e.has(nav::SimStream::kImu)) navigator.on_imu({e.t_s, e.imu.omega_ib_b_radps, e.imu.f_ib_b_mps2});
+  if (e.has(nav::SimStream::kWheels)) {
+    WheelSample w;
+    w.t_s = e.t_s;
+    w.speed = e.wheels.speed_mps;
+    w.valid = {true, true, true, true};
+    navigator.on_wheels(w);
+  }
+}
+
 TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
   // GIVEN an industrial IMU, wheels, baro and 10 Hz GNSS from the simulator (seed 5), heading configured
   const nav::TrajectorySpec spec = drive();
@@ -62,14 +74,7 @@ TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
   nav::VehicleTruth truth;
   while (sim.next(e) == nav::SimStatus::kOk) {
     // WHEN the samples are fed in time order as the pipeline does
-    if (e.has(nav::SimStream::kImu)) navigator.on_imu({e.t_s, e.imu.omega_ib_b_radps, e.imu.f_ib_b_mps2});
-    if (e.has(nav::SimStream::kWheels)) {
-      WheelSample w;
-      w.t_s = e.t_s;
-      w.speed = e.wheels.speed_mps;
-      w.valid = {true, true, true, true};
-      navigator.on_wheels(w);
-    }
+    feed_imu_and_wheels(navigator, e);
     if (e.has(nav::SimStream::kBaro)) navigator.on_baro(e.t_s, e.baro.pressure_pa);
     if (e.has(nav::SimStream::kGnss) && e.gnss.fix) {
       GnssSample g{e.t_s, e.gnss.pos.lat_rad, e.gnss.pos.lon_rad, e.gnss.pos.h_m, e.gnss.v_eb_n_mps};
@@ -172,14 +177,7 @@ Solution accelerating_with_late_gnss(double latency_s) {
   Solution out;
   nav::SimEpoch e;
   while (sim.next(e) == nav::SimStatus::kOk && e.t_s <= 50.0) {
-    if (e.has(nav::SimStream::kImu)) navigator.on_imu({e.t_s, e.imu.omega_ib_b_radps, e.imu.f_ib_b_mps2});
-    if (e.has(nav::SimStream::kWheels)) {
-      WheelSample w;
-      w.t_s = e.t_s;
-      w.speed = e.wheels.speed_mps;
-      w.valid = {true, true, true, true};
-      navigator.on_wheels(w);
-    }
+    feed_imu_and_wheels(navigator, e);
     if (e.has(nav::SimStream::kGnss) && e.gnss.fix) {
       GnssSample g{e.t_s, e.gnss.pos.lat_rad, e.gnss.pos.lon_rad, e.gnss.pos.h_m, e.gnss.v_eb_n_mps};
       g.sigma_horizontal_m = 8.0;  // the simulated GNSS error is correlated over 30 s
@@ -229,14 +227,7 @@ TEST(InsNavigator, AStoredMountingYawTurnsTheImuAttitudeNotTheVehicleHeading) {
   // WHEN it starts at rest
   nav::SimEpoch e;
   while (!navigator.ekf().initialized() && sim.next(e) == nav::SimStatus::kOk) {
-    if (e.has(nav::SimStream::kImu)) navigator.on_imu({e.t_s, e.imu.omega_ib_b_radps, e.imu.f_ib_b_mps2});
-    if (e.has(nav::SimStream::kWheels)) {
-      WheelSample w;
-      w.t_s = e.t_s;
-      w.speed = e.wheels.speed_mps;
-      w.valid = {true, true, true, true};
-      navigator.on_wheels(w);
-    }
+    feed_imu_and_wheels(navigator, e);
   }
   ASSERT_TRUE(navigator.ekf().initialized());
   // THEN the IMU's attitude is the vehicle heading plus the mounting yaw, and the published (vehicle)
