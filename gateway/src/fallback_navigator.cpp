@@ -100,8 +100,10 @@ void FallbackNavigator::on_gnss(const GnssSample& sample) {
 void FallbackNavigator::on_timeouts(double t_s, std::uint8_t timed_out) {
   filter_->on_timeouts(t_s, timed_out);
   dr_->on_timeouts(t_s, timed_out);
-  // A timeout can end the filter's usability while no input arrives any more (the IMU went silent).
-  next_check_s_ = std::min(next_check_s_, t_s);
+  // A new timeout can end the filter's usability while no input arrives any more (the IMU went silent):
+  // decide now rather than at the next input.
+  if (timed_out != timed_out_) next_check_s_ = std::min(next_check_s_, t_s);
+  timed_out_ = timed_out;
   check(t_s);
 }
 

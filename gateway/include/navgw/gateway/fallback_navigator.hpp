@@ -51,6 +51,7 @@ class FallbackNavigator final : public Navigator {
   Solution last_usable_;            // the filter's latest usable solution
   double distance_offset_m_ = 0.0;  // added to dead reckoning's distance after a hand-over
   double next_check_s_ = -1e300;
+  std::uint8_t timed_out_ = 0;  // the latest on_timeouts() bits
   std::uint32_t fallbacks_ = 0;
 };
 
