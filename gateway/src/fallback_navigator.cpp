@@ -46,11 +46,12 @@ void FallbackNavigator::check(double t_s) {
     ++fallbacks_;
     return;
   }
-  // The filter has not started: dead reckoning from its own start (configured pose or first fix), if it
-  // has one.
+  // The filter has not started: dead reckoning, once it has a start of its own (configured pose or first
+  // fix), even before it is usable itself (sensors still timed out, learning at rest): its solution then
+  // carries that pose, where the filter's has none.
   Solution d;
   dr_->fill(t_s, d);
-  falling_back_ = usable(d);
+  falling_back_ = d.mode != NavMode::kInitialising;
 }
 
 void FallbackNavigator::on_imu(const nav::ImuSample& sample) {

@@ -1,11 +1,12 @@
 // The Kalman filter with dead reckoning behind it (navigation.mode = "ins", and "auto" with the filter's
 // sensors): both navigators see every input; the solution is the filter's while it is usable (not
 // invalid, position and heading valid) and dead reckoning's when it is not — a numerical fault, a
-// covariance beyond navigation.max_position_sigma_m, a filter that never started (no standstill and no
-// GNSS fix to start in motion). At the hand-over the dead reckoning restarts from the filter's last usable
-// solution, extrapolated to the hand-over time, with that solution's accuracies as the start of its error
-// budget and the distance carried on; the filter's solution returns as soon as it is usable again.
-// NAV_INTEGRITY FILTER_KIND says which navigator the published solution comes from.
+// covariance beyond navigation.max_position_sigma_m, a filter that has not started (before its first
+// standstill, or with no GNSS fix to start in motion; dead reckoning then publishes from its own start,
+// the configured pose or the first fix, as soon as it has one). At the hand-over the dead reckoning restarts
+// from the filter's last usable solution, extrapolated to the hand-over time, with that solution's accuracies
+// as the start of its error budget and the distance carried on; the filter's solution returns as soon as it
+// is usable again. NAV_INTEGRITY FILTER_KIND says which navigator the published solution comes from.
 #pragma once
 
 #include <cstdint>
