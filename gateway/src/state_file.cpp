@@ -81,9 +81,10 @@ void write_state(const std::filesystem::path& file, const Solution& s) {
         "latitude_deg = {:.9f}\nlongitude_deg = {:.9f}\nheight_m = {:.3f}\nheading_deg = {:.4f}\n"
         "solution_time_s = {:.3f}\n",
         s.lat_rad * kRadToDeg, s.lon_rad * kRadToDeg, s.h_m, s.heading_rad * kRadToDeg, s.t_s);
-    // The calibration only once the filter has learned it (CALIBRATION_VALID): a half-converged estimate
-    // would be a worse start than none.
-    if ((s.valid & kCalibrationValid) != 0) {
+    // The calibration only once a filter has learned it (CALIBRATION_VALID): a half-converged estimate
+    // would be a worse start than none, and dead reckoning (also when it carries the solution behind an
+    // unusable filter) estimates no odometer scale or mounting.
+    if ((s.valid & kCalibrationValid) != 0 && s.filter != FilterKind::kDeadReckoning) {
       out << fmt::format(
           "\n# learned by the filter; each value is checked against a sanity bound when read\n"
           "[calibration]\nodo_scale_error = {:.6f}\nmount_yaw_deg = {:.4f}\n"

@@ -23,6 +23,7 @@ std::filesystem::path test_file(const std::string& name) {
 Solution calibrated_solution() {
   Solution s;
   s.mode = NavMode::kDeadReckoning;
+  s.filter = FilterKind::kStrapdown;
   s.valid = kPositionValid | kHeadingValid | kCalibrationValid;
   s.lat_rad = 37.72 * kDeg;
   s.lon_rad = -122.47 * kDeg;
@@ -54,6 +55,20 @@ TEST(StateFile, TheLearnedCalibrationSurvivesARestart) {
   ASSERT_TRUE(s->calibration.gyro_bias_radps.has_value());
   EXPECT_NEAR((*s->calibration.gyro_bias_radps)[2], 0.40 * kDeg, 1e-8);
   EXPECT_NEAR((*s->calibration.gyro_bias_radps)[1], -0.002 * kDeg, 1e-8);
+}
+
+TEST(StateFile, DeadReckoningStoresNoCalibration) {
+  // GIVEN a calibrated-looking solution published by dead reckoning (its own mode, or behind a filter)
+  Solution sol = calibrated_solution();
+  sol.filter = FilterKind::kDeadReckoning;
+  const std::filesystem::path file = test_file("state_dead_reckoning.toml");
+  write_state(file, sol);
+  // THEN only the pose is stored: dead reckoning learns no odometer scale or mounting
+  const std::optional<StoredState> s = read_state(file);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_NEAR(s->latitude_deg, 37.72, 1e-9);
+  EXPECT_FALSE(s->calibration.odo_scale_error.has_value());
+  EXPECT_FALSE(s->calibration.mount_yaw_rad.has_value());
 }
 
 TEST(StateFile, AnUnconvergedCalibrationIsNotStored) {
