@@ -174,6 +174,20 @@ std::size_t replace_all(std::string& text, const std::string& from, const std::s
   return n;
 }
 
+// The shipped configuration on dead reckoning, for the live-vs-replay comparisons: the guest's timing
+// jitter (tens of ms under load) shifts each solution by jitter x speed, the kinematic bound their
+// tolerances use, and that bounds dead reckoning; the Kalman filter also carries jitter-shifted odometer
+// innovations into its calibration states (1 m against a 0.8 m bound at 20 ms), which those tolerances
+// do not model. The filter runs live in the other tests.
+std::string dead_reckoning_config() {
+  std::string text = read_file(kConfig);
+  EXPECT_EQ(replace_all(text, "mode = \"auto\"", "mode = \"dead_reckoning\""), 1U);
+  EXPECT_GT(replace_all(text, "../../dbc/", kSource + "/dbc/"), 0U);
+  const std::string config = scratch("dead_reckoning.toml");
+  std::ofstream(config) << text;
+  return config;
+}
+
 LiveRun run_live(const std::string& log, double duration_s, const std::string& during = "",
                  bool through_cangw = false, const std::string& config = kConfig) {
   LiveRun r;
@@ -391,12 +405,13 @@ Motion motion_of(const std::string& truth_csv) {
 // (1.1 cm) and 1e-4 rad quantization of the output frames.
 TEST(GatewayVcan, LiveOutputAgreesWithReplayOfTheSameLog) {
   const Drive drive = simulate();
-  const LiveRun live = run_live(drive.log, drive.duration_s);
+  const std::string config = dead_reckoning_config();
+  const LiveRun live = run_live(drive.log, drive.duration_s, "", false, config);
   ASSERT_EQ(live.status, 0) << read_file(live.run_log);
   const std::optional<std::int64_t> offset = offset_ns(drive, live.capture);
   ASSERT_TRUE(offset.has_value()) << "the played log's first frame is not in the capture";
   const double jitter_s = playback_jitter_s(drive.records, live.capture, *offset);
-  const std::vector<Record> replayed = replay(drive.log);
+  const std::vector<Record> replayed = replay(drive.log, config);
 
   // Ids and frame order: every live slot has the id sequence of the replay slot of the same phase in the
   // second (which messages are due depends only on SOLUTION_TIME modulo their periods).
@@ -594,15 +609,8 @@ TEST(GatewayVcan, InterfaceDownAndUpRecoversAndResumes) {
 // with the replay as without the flood.
 TEST(GatewayVcan, AFloodOfForeignIdsChangesNothing) {
   const Drive drive = simulate();
-  // Dead reckoning: the flood loads the guest into tens of ms of timing jitter, whose kinematic effect
-  // (jitter x speed) bounds dead reckoning's live-vs-replay difference; the Kalman filter also carries
-  // jitter-shifted odometer innovations into its calibration states, which this tolerance does not model.
-  // What is tested is that the foreign ids change nothing else.
-  std::string text = read_file(kConfig);
-  ASSERT_EQ(replace_all(text, "mode = \"auto\"", "mode = \"dead_reckoning\""), 1U);
-  ASSERT_GT(replace_all(text, "../../dbc/", kSource + "/dbc/"), 0U);
-  const std::string config = scratch("dead_reckoning.toml");
-  std::ofstream(config) << text;
+  // Dead reckoning (see dead_reckoning_config): what is tested is that the foreign ids change nothing.
+  const std::string config = dead_reckoning_config();
   const LiveRun live = run_live(drive.log, drive.duration_s,
                                 "timeout 12 cangen vcan0 -I 3F0 -L 8 -D i -g 0.2 || true", false, config);
   ASSERT_EQ(live.status, 0) << read_file(live.run_log);
