@@ -60,10 +60,15 @@ endif()
 
 add_subdirectory(can_protocol)
 add_subdirectory(nav)
+add_subdirectory(sim)
+add_subdirectory(fusion)
 add_subdirectory(gateway)
+add_subdirectory(tools)
+add_subdirectory(cli)
 if(NAVGW_BUILD_TESTS)
   add_subdirectory(vcan_tests)
-  # The two libraries are pure: no Asio, no sockets, no console output, and neither sees the other.
+  # The pure libraries (can_protocol, nav, sim, fusion): no Asio, sockets, logging or console output, and
+  # each sees only the modules below it (cmake/CheckPurity.cmake).
   add_test(NAME architecture.pure_libraries
            COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/CheckPurity.cmake)
   set_tests_properties(architecture.pure_libraries PROPERTIES LABELS unit)

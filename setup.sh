@@ -120,7 +120,7 @@ case "${1:-}" in
   demo)
     install_deps
     build_release
-    navgw=build/release/gateway/navgw
+    navgw=build/release/cli/navgw
     demo=build/demo
     seconds=${NAVGW_DEMO_SECONDS:-60}
     rm -rf "$demo"

@@ -13,6 +13,7 @@ add_library(can_protocol
   src/timing.cpp
   src/bits.cpp
   src/codec.cpp
+  src/id_filter.cpp
 )
 add_library(navgw::can_protocol ALIAS can_protocol)
 target_include_directories(can_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

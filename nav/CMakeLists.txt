@@ -14,13 +14,11 @@ add_library(nav
   src/baro.cpp
   src/dead_reckoning.cpp
   src/heading.cpp
+  src/imu_grades.cpp
   src/imu_model.cpp
   src/magnetometer.cpp
   src/odometry.cpp
   src/odometry_gyro_bias.cpp
-  src/scenarios.cpp
-  src/sensor_sim.cpp
-  src/trajectory.cpp
 )
 add_library(navgw::nav ALIAS nav)
 target_include_directories(nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -50,13 +48,10 @@ if(NAVGW_BUILD_TESTS)
       tests/imu_model_test.cpp
       tests/magnetometer_test.cpp
       tests/odometry_test.cpp
-      tests/sensor_sim_test.cpp
-      tests/trajectory_test.cpp
-    LIBS navgw::nav)
+    LIBS navgw::nav navgw::sim)
 endif()
 
 navgw_add_benchmark(nav_bench SOURCES bench/ins_bench.cpp LIBS navgw::nav)
-navgw_add_benchmark(nav_sim_bench SOURCES bench/sim_bench.cpp LIBS navgw::nav)
 navgw_add_benchmark(nav_dr_bench SOURCES bench/dr_bench.cpp LIBS navgw::nav)
 navgw_add_benchmark(nav_ekf_bench SOURCES bench/ekf_bench.cpp LIBS navgw::nav)
-navgw_add_benchmark(nav_ekf_accuracy SOURCES bench/ekf_accuracy.cpp tests/ekf_drive.cpp LIBS navgw::nav)
+navgw_add_benchmark(nav_ekf_accuracy SOURCES bench/ekf_accuracy.cpp tests/ekf_drive.cpp LIBS navgw::nav navgw::sim)

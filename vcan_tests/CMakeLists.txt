@@ -23,7 +23,7 @@ function(navgw_add_vcan_test name)
 endfunction()
 
 navgw_add_vcan_test(vcan_port_tests SOURCES port_vcan_test.cpp LIBS navgw::gateway)
-navgw_add_vcan_test(vcan_gateway_tests SERIAL SOURCES gateway_vcan_test.cpp LIBS navgw::gateway)
+navgw_add_vcan_test(vcan_gateway_tests SERIAL SOURCES gateway_vcan_test.cpp LIBS navgw::gateway navgw::tools)
 target_compile_definitions(vcan_gateway_tests PRIVATE NAVGW_BINARY="$<TARGET_FILE:navgw>")
 add_dependencies(vcan_gateway_tests navgw)
 

@@ -23,11 +23,11 @@
 #include "navgw/can/e2e.hpp"
 #include "navgw/can/e2e_dbc.hpp"
 #include "navgw/gateway/config.hpp"
-#include "navgw/gateway/dbc_commands.hpp"
-#include "navgw/gateway/replay.hpp"
 #include "navgw/gateway/solution_decoder.hpp"
-#include "navgw/gateway/trajectory_io.hpp"
 #include "navgw/nav/earth.hpp"
+#include "navgw/tools/dbc_commands.hpp"
+#include "navgw/tools/replay.hpp"
+#include "navgw/tools/trajectory_io.hpp"
 #include "vcan_support.hpp"
 
 namespace navgw::vcan {

@@ -15,7 +15,6 @@ namespace {
 
 using gw::HealthEvent;
 using gw::HealthKind;
-using gw::IdFilter;
 using gw::SendStatus;
 using gw::SocketCanOptions;
 using gw::SocketCanPort;
@@ -27,7 +26,7 @@ can::Frame frame_of(const std::string& text) {
 }
 
 SocketCanOptions options(const std::string& iface,
-                         std::optional<std::vector<IdFilter>> filters = std::nullopt) {
+                         std::optional<std::vector<can::IdFilter>> filters = std::nullopt) {
   SocketCanOptions o;
   o.interface = iface;
   o.filters = std::move(filters);
@@ -53,7 +52,7 @@ struct Recorder {
 TEST(VcanPort, CansendFramesArriveWithKernelTimestampsThroughExactFilters) {
   // GIVEN a port on vcan0 that asks for 11-bit 0x123 and 29-bit 0x1ABCDEF0 only
   boost::asio::io_context io;
-  SocketCanPort port(io, options("vcan0", std::vector<IdFilter>{{0x123, false}, {0x1ABCDEF0, true}}));
+  SocketCanPort port(io, options("vcan0", std::vector<can::IdFilter>{{0x123, false}, {0x1ABCDEF0, true}}));
   Recorder rec;
   rec.attach(port);
   // WHEN cansend, a separate process, sends wanted frames, look-alikes, and finally a sentinel
@@ -81,7 +80,7 @@ TEST(VcanPort, CansendFramesArriveWithKernelTimestampsThroughExactFilters) {
 TEST(VcanPort, FramesOutsideTheFilterNeverArriveUnderAFlood) {
   // GIVEN a port filtering 11-bit 0x100 only
   boost::asio::io_context io;
-  SocketCanPort port(io, options("vcan0", std::vector<IdFilter>{{0x100, false}}));
+  SocketCanPort port(io, options("vcan0", std::vector<can::IdFilter>{{0x100, false}}));
   Recorder rec;
   rec.attach(port);
   // WHEN cangen floods other 11-bit ids, 29-bit 0x100 and remote requests, then 0x100 arrives once
@@ -101,7 +100,7 @@ TEST(VcanPort, FramesThePortSendsAreSeenByCandump) {
   const std::string pid = scratch("candump.pid");
   ASSERT_EQ(sh("candump -L vcan0 > " + out + " 2>&1 & echo $! > " + pid), 0);
   boost::asio::io_context io;
-  SocketCanPort port(io, options("vcan0", std::vector<IdFilter>{}));
+  SocketCanPort port(io, options("vcan0", std::vector<can::IdFilter>{}));
   port.start(nullptr, nullptr);
   // candump is ready once it has logged a probe; until then our probes go unseen.
   const can::Frame probe = frame_of("7AB#01");
@@ -140,7 +139,7 @@ TEST(VcanPort, FramesThePortSendsAreSeenByCandump) {
 
 TEST(VcanPort, FdFramesRoundTripBetweenTwoPortsAndStayOnTheirBus) {
   boost::asio::io_context io;
-  SocketCanPort tx(io, options("vcan0", std::vector<IdFilter>{}));
+  SocketCanPort tx(io, options("vcan0", std::vector<can::IdFilter>{}));
   SocketCanPort rx(io, options("vcan0"));
   SocketCanPort other_bus(io, options("vcan1"));
   Recorder rec;
@@ -194,7 +193,7 @@ TEST(VcanPort, PythonCanSendsToAndReceivesFromThePort) {
   const std::string done = scratch("echo.rc");
   ASSERT_EQ(sh("(python3 " + script + "; echo $? > " + done + ") &"), 0);
   boost::asio::io_context io;
-  SocketCanPort port(io, options("vcan0", std::vector<IdFilter>{{0x3A1, false}}));
+  SocketCanPort port(io, options("vcan0", std::vector<can::IdFilter>{{0x3A1, false}}));
   Recorder rec;
   rec.attach(port);
   // Repeat until the Python side, which needs a moment to start, has answered.
@@ -214,7 +213,7 @@ TEST(VcanPort, PythonCanSendsToAndReceivesFromThePort) {
 TEST(VcanPort, KernelDropCounterRisesWhenTheReceiverIsStarved) {
   // GIVEN a port with the smallest receive buffer, whose loop does not run while cangen floods the bus
   boost::asio::io_context io;
-  SocketCanOptions o = options("vcan0", std::vector<IdFilter>{{0x222, false}});
+  SocketCanOptions o = options("vcan0", std::vector<can::IdFilter>{{0x222, false}});
   o.receive_buffer_bytes = 1;  // the kernel raises it to its minimum
   SocketCanPort port(io, o);
   Recorder rec;
@@ -239,7 +238,7 @@ TEST(VcanPort, SendingIntoAFullQueueReportsDropsWithoutBlocking) {
   ASSERT_EQ(sh("tc qdisc add dev vcan0 root tbf rate 1kbit burst 100 limit 40"), 0)
       << "tc/sch_tbf unavailable in this kernel";
   boost::asio::io_context io;
-  SocketCanOptions o = options("vcan0", std::vector<IdFilter>{});
+  SocketCanOptions o = options("vcan0", std::vector<can::IdFilter>{});
   o.tx_pending_capacity = 4;
   o.tx_max_attempts = 3;
   o.tx_retry_interval = std::chrono::microseconds(200);
@@ -280,7 +279,7 @@ TEST(VcanPort, SendingIntoAFullQueueReportsDropsWithoutBlocking) {
 
 TEST(VcanPort, ReportsAndSurvivesTheInterfaceGoingDownAndUp) {
   boost::asio::io_context io;
-  SocketCanOptions o = options("vcan0", std::vector<IdFilter>{{0x1F0, false}});
+  SocketCanOptions o = options("vcan0", std::vector<can::IdFilter>{{0x1F0, false}});
   o.link_poll_interval = std::chrono::milliseconds(20);
   SocketCanPort port(io, o);
   Recorder rec;
@@ -301,7 +300,7 @@ TEST(VcanPort, ReportsAndSurvivesTheInterfaceGoingDownAndUp) {
 
 TEST(VcanPort, ReopensWithBackoffWhenTheInterfaceIsRemovedAndRecreated) {
   boost::asio::io_context io;
-  SocketCanOptions o = options("vcan1", std::vector<IdFilter>{{0x2F0, false}});
+  SocketCanOptions o = options("vcan1", std::vector<can::IdFilter>{{0x2F0, false}});
   o.reopen_backoff_initial = std::chrono::milliseconds(20);
   o.reopen_backoff_max = std::chrono::milliseconds(80);
   SocketCanPort port(io, o);
@@ -320,7 +319,7 @@ TEST(VcanPort, ReopensWithBackoffWhenTheInterfaceIsRemovedAndRecreated) {
 TEST(VcanPort, ErrorFramesAreHealthEventsNotFrames) {
   // vcan forwards a frame with CAN_ERR_FLAG like a controller's error report: bus-off + controller passive.
   boost::asio::io_context io;
-  SocketCanPort port(io, options("vcan0", std::vector<IdFilter>{{0x010, false}}));
+  SocketCanPort port(io, options("vcan0", std::vector<can::IdFilter>{{0x010, false}}));
   Recorder rec;
   rec.attach(port);
   ASSERT_EQ(sh("cansend vcan0 20000044#0030000000000000 && cansend vcan0 010#00"), 0);

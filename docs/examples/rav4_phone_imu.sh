@@ -23,7 +23,7 @@
 # All frames but GNSS_POSITION get their alive counter and CRC-8 (SAE J1850 with the message's
 # NavgwE2EDataId) from `--e2e`. Times are the data set's boot clock, shared by CAN, IMU and GNSS.
 #
-# Usage: docs/examples/rav4_phone_imu.sh [BUILD_DIR]    (default build/release; needs BUILD_DIR/gateway/navgw)
+# Usage: docs/examples/rav4_phone_imu.sh [BUILD_DIR]    (default build/release; needs BUILD_DIR/cli/navgw)
 # Writes BUILD_DIR/examples/rav4_phone/: one log per message, phone.log (the five merged) and
 # can_phone.log (the car's log and phone.log merged) — generated files, never committed.
 set -eu
@@ -31,7 +31,7 @@ set -eu
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-build/release}
 case "$build" in /*) ;; *) build="$root/$build" ;; esac
-navgw="$build/gateway/navgw"
+navgw="$build/cli/navgw"
 data=${NAVGW_SHARED_DATA:-$root/../shared/data}/comma2k19_rav4
 dbc="$root/dbc/vehicle_sensors.dbc"
 out="$build/examples/rav4_phone"

@@ -6,7 +6,7 @@
 namespace navgw::gw {
 
 FakeCanPort::FakeCanPort(boost::asio::io_context& io, std::string interface,
-                         std::optional<std::vector<IdFilter>> filters)
+                         std::optional<std::vector<can::IdFilter>> filters)
     : io_(io), interface_(std::move(interface)), filters_(std::move(filters)) {}
 
 void FakeCanPort::start(FrameHandler on_frame, HealthHandler on_health) {
@@ -18,8 +18,9 @@ bool FakeCanPort::passes_filter(const can::Frame& frame) const noexcept {
   if (frame.kind == can::FrameKind::kError) return true;  // governed by the error mask, not the id filters
   if (!filters_) return true;
   if (frame.kind == can::FrameKind::kRemote) return false;
-  return std::any_of(filters_->begin(), filters_->end(),
-                     [&](const IdFilter& f) { return f.id == frame.id && f.extended == frame.extended; });
+  return std::any_of(filters_->begin(), filters_->end(), [&](const can::IdFilter& f) {
+    return f.id == frame.id && f.extended == frame.extended;
+  });
 }
 
 void FakeCanPort::inject(const can::TimedFrame& frame) {

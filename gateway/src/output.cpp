@@ -130,8 +130,8 @@ std::vector<OutputMessageCount> OutputScheduler::message_counts() const {
   return out;
 }
 
-std::vector<IdFilter> OutputScheduler::owned_ids() const {
-  std::vector<IdFilter> ids;
+std::vector<can::IdFilter> OutputScheduler::owned_ids() const {
+  std::vector<can::IdFilter> ids;
   ids.reserve(messages_.size());
   for (const Scheduled& m : messages_)
     ids.push_back({m.id, m.extended});

@@ -12,8 +12,8 @@
 
 #include "navgw/can/dbc_parser.hpp"
 #include "navgw/can/e2e_dbc.hpp"
-#include "navgw/gateway/delay_aligner.hpp"
-#include "navgw/gateway/navigator.hpp"
+#include "navgw/fusion/navigator.hpp"
+#include "navgw/gateway/navigator_factory.hpp"
 #include "navgw/nav/imu_model.hpp"
 #include "navgw/nav/rotation.hpp"
 
@@ -340,7 +340,7 @@ Pipeline::Pipeline(const Config& config) : impl_(std::make_unique<Impl>()) {
   im.output = std::make_unique<OutputScheduler>(config.output, out_dbc.database);
   im.output_bus = im.bus_index(config.output.bus);
   // Never transmit on an id that the output bus's DBCs give to another message.
-  for (const IdFilter& id : im.output->owned_ids()) {
+  for (const can::IdFilter& id : im.output->owned_ids()) {
     for (const auto& codec : im.buses[im.output_bus].codecs) {
       if (const can::MessageCodec* other = codec->find(id.id, id.extended)) {
         throw ConfigError(
@@ -366,7 +366,7 @@ const BusConfig& Pipeline::bus(std::size_t index) const noexcept {
 std::size_t Pipeline::output_bus() const noexcept {
   return impl_->output_bus;
 }
-std::vector<IdFilter> Pipeline::owned_ids() const {
+std::vector<can::IdFilter> Pipeline::owned_ids() const {
   return impl_->output->owned_ids();
 }
 const OutputCounters& Pipeline::output_counters() const noexcept {
@@ -385,9 +385,9 @@ std::optional<std::size_t> Pipeline::bus_for_log_interface(std::string_view ifac
   return std::nullopt;
 }
 
-std::optional<std::vector<IdFilter>> Pipeline::receive_filters(std::size_t bus) const {
+std::optional<std::vector<can::IdFilter>> Pipeline::receive_filters(std::size_t bus) const {
   if (impl_->buses[bus].j1939_bound) return std::nullopt;
-  std::vector<IdFilter> ids;
+  std::vector<can::IdFilter> ids;
   for (const Impl::Binding& b : impl_->bindings)
     if (b.bus == bus) ids.push_back({b.codec->message().id(), b.codec->message().is_extended()});
   return ids;

@@ -28,7 +28,7 @@ std::error_code errno_code(int err) {
 
 // Exact-id filter: the mask covers the EFF and RTR flags, so an 11-bit filter never lets a 29-bit id with
 // the same low bits through, and remote requests never reach the decoders.
-can_filter to_kernel_filter(const IdFilter& f) noexcept {
+can_filter to_kernel_filter(const can::IdFilter& f) noexcept {
   can_filter k{};
   if (f.extended) {
     k.can_id = (f.id & CAN_EFF_MASK) | CAN_EFF_FLAG;
@@ -133,7 +133,7 @@ std::error_code SocketCanPort::open_socket(std::string& failed_step) {
   if (options_.filters) {
     std::vector<can_filter> kernel_filters;
     kernel_filters.reserve(options_.filters->size());
-    for (const IdFilter& f : *options_.filters)
+    for (const can::IdFilter& f : *options_.filters)
       kernel_filters.push_back(to_kernel_filter(f));
     const auto bytes = static_cast<socklen_t>(kernel_filters.size() * sizeof(can_filter));
     if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER,

@@ -30,7 +30,7 @@ TEST(FakeCanPort, DeliversInjectedFramesInOrderThroughTheEventLoop) {
 
 TEST(FakeCanPort, AppliesExactIdFiltersLikeTheKernel) {
   boost::asio::io_context io;
-  FakeCanPort port(io, "fake0", std::vector<IdFilter>{{0x123, false}});
+  FakeCanPort port(io, "fake0", std::vector<can::IdFilter>{{0x123, false}});
   int received = 0;
   port.start([&](const can::TimedFrame&) { ++received; }, nullptr);
   port.inject(make_frame(0x123, false, 1));

@@ -120,7 +120,7 @@ TEST(Pipeline, ReceiveFiltersAreTheMappedIdsAndOutputsAreOwnIds) {
   const auto filters = p.receive_filters(0);
   ASSERT_TRUE(filters);
   EXPECT_EQ(filters->size(), 3U);  // WHEEL_SPEEDS, IMU_RATES, IMU_ACCEL
-  for (const IdFilter& id : p.owned_ids()) {
+  for (const can::IdFilter& id : p.owned_ids()) {
     EXPECT_GE(id.id, 0x600U);
     EXPECT_LE(id.id, 0x613U);  // NAV_INTEGRITY 0x612, NAV_FILTER_REJECTS 0x613
     EXPECT_NE(id.id, 0x610U);  // NAV_SOLUTION_FD is off unless fd_single_frame

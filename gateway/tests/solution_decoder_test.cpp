@@ -8,8 +8,8 @@
 #include <numbers>
 #include <vector>
 
-#include "navgw/gateway/dbc_commands.hpp"
 #include "navgw/gateway/output.hpp"
+#include "navgw/tools/dbc_commands.hpp"
 
 namespace navgw::gw {
 namespace {

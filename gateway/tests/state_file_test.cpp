@@ -8,7 +8,7 @@
 #include <numbers>
 #include <string>
 
-#include "navgw/gateway/planar_navigator.hpp"
+#include "navgw/fusion/planar_navigator.hpp"
 
 namespace navgw::gw {
 namespace {

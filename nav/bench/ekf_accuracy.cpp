@@ -25,7 +25,7 @@
 #include "../tests/ekf_drive.hpp"
 #include "navgw/nav/baro.hpp"
 #include "navgw/nav/rotation.hpp"
-#include "navgw/nav/sensor_sim.hpp"
+#include "navgw/sim/sensor_sim.hpp"
 
 namespace {
 

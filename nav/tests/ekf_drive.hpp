@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "navgw/nav/ekf.hpp"
-#include "navgw/nav/sensor_sim.hpp"
-#include "navgw/nav/trajectory.hpp"
+#include "navgw/sim/sensor_sim.hpp"
+#include "navgw/sim/trajectory.hpp"
 
 namespace navgw::nav::test {
 

@@ -12,7 +12,7 @@
 
 #include "ekf_drive.hpp"
 #include "navgw/nav/ekf.hpp"
-#include "navgw/nav/sensor_sim.hpp"
+#include "navgw/sim/sensor_sim.hpp"
 
 namespace navgw::nav {
 namespace {

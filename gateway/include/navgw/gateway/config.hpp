@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "navgw/fusion/calibration.hpp"
+
 namespace navgw::gw {
 
 class ConfigError : public std::runtime_error {
@@ -151,14 +153,6 @@ struct NavigationConfig {
   bool standstill_bias = true;         // learn the gyro bias at rest
   bool odometry_bias = false;          // observe the gyro bias against differential odometry while driving
   double max_position_sigma_m = 50.0;  // the position is flagged invalid beyond this 1-sigma horizontal
-};
-
-// Calibration learned on a previous drive (the state file's [calibration] table), each within its sanity
-// bound; the filters start from it instead of zero.
-struct StoredCalibration {
-  std::optional<double> odo_scale_error;
-  std::optional<double> mount_yaw_rad;
-  std::optional<std::array<double, 3>> gyro_bias_radps;  // IMU body frame (the ESC: z only)
 };
 
 struct InitConfig {

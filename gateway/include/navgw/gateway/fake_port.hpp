@@ -11,15 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "navgw/can/id_filter.hpp"
 #include "navgw/gateway/can_port.hpp"
-#include "navgw/gateway/socketcan_port.hpp"
 
 namespace navgw::gw {
 
 class FakeCanPort final : public CanPort {
  public:
   FakeCanPort(boost::asio::io_context& io, std::string interface,
-              std::optional<std::vector<IdFilter>> filters = std::nullopt);
+              std::optional<std::vector<can::IdFilter>> filters = std::nullopt);
 
   void start(FrameHandler on_frame, HealthHandler on_health) override;
   SendStatus send(const can::Frame& frame) override;
@@ -38,7 +38,7 @@ class FakeCanPort final : public CanPort {
 
   boost::asio::io_context& io_;
   std::string interface_;
-  std::optional<std::vector<IdFilter>> filters_;
+  std::optional<std::vector<can::IdFilter>> filters_;
   FrameHandler on_frame_;
   HealthHandler on_health_;
   PortCounters counters_;

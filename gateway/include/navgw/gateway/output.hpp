@@ -15,10 +15,10 @@
 
 #include "navgw/can/codec.hpp"
 #include "navgw/can/e2e.hpp"
+#include "navgw/can/id_filter.hpp"
+#include "navgw/fusion/solution.hpp"
 #include "navgw/gateway/config.hpp"
 #include "navgw/gateway/output_quantities.hpp"
-#include "navgw/gateway/socketcan_port.hpp"
-#include "navgw/gateway/solution.hpp"
 
 namespace navgw::gw {
 
@@ -52,7 +52,7 @@ class OutputScheduler {
   // that first call is due whatever its time.
   [[nodiscard]] std::int64_t next_slot_ns() const noexcept { return next_slot_ns_; }
   // The identifiers this gateway transmits on: nothing else is ever sent.
-  [[nodiscard]] std::vector<IdFilter> owned_ids() const;
+  [[nodiscard]] std::vector<can::IdFilter> owned_ids() const;
   [[nodiscard]] const OutputCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] std::vector<OutputMessageCount> message_counts() const;
 

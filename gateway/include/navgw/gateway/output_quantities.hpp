@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "navgw/gateway/solution.hpp"
+#include "navgw/fusion/solution.hpp"
 
 namespace navgw::gw {
 

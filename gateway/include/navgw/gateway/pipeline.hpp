@@ -21,11 +21,11 @@
 #include "navgw/can/codec.hpp"
 #include "navgw/can/e2e.hpp"
 #include "navgw/can/frame.hpp"
+#include "navgw/can/id_filter.hpp"
 #include "navgw/can/timing.hpp"
+#include "navgw/fusion/navigator.hpp"
 #include "navgw/gateway/config.hpp"
-#include "navgw/gateway/navigator.hpp"
 #include "navgw/gateway/output.hpp"
-#include "navgw/gateway/socketcan_port.hpp"
 
 namespace navgw::gw {
 
@@ -74,9 +74,9 @@ class Pipeline {
   [[nodiscard]] const BusConfig& bus(std::size_t index) const noexcept;
   [[nodiscard]] std::optional<std::size_t> bus_for_log_interface(std::string_view iface) const noexcept;
   // Kernel receive filters: the mapped ids of the bus (nullopt = everything, for J1939 PGN matches).
-  [[nodiscard]] std::optional<std::vector<IdFilter>> receive_filters(std::size_t bus) const;
+  [[nodiscard]] std::optional<std::vector<can::IdFilter>> receive_filters(std::size_t bus) const;
   [[nodiscard]] std::size_t output_bus() const noexcept;
-  [[nodiscard]] std::vector<IdFilter> owned_ids() const;
+  [[nodiscard]] std::vector<can::IdFilter> owned_ids() const;
   [[nodiscard]] const std::vector<std::string>& warnings() const noexcept;
 
   void on_frame(std::size_t bus, const can::TimedFrame& frame, const OutputSink& sink);

@@ -19,21 +19,16 @@
 #include <system_error>
 #include <vector>
 
+#include "navgw/can/id_filter.hpp"
 #include "navgw/gateway/can_port.hpp"
 
 namespace navgw::gw {
 
-// Receive exactly this identifier (data frames only; remote requests are filtered out).
-struct IdFilter {
-  std::uint32_t id = 0;
-  bool extended = false;
-  friend bool operator==(const IdFilter&, const IdFilter&) = default;
-};
-
 struct SocketCanOptions {
-  std::string interface;                         // e.g. "can0", "vcan0"
-  std::optional<std::vector<IdFilter>> filters;  // nullopt: every frame; empty: none (transmit-only port)
-  bool fd_frames = true;                         // CAN_RAW_FD_FRAMES: also receive and send CAN FD
+  std::string interface;  // e.g. "can0", "vcan0"
+  std::optional<std::vector<can::IdFilter>>
+      filters;                             // nullopt: every frame; empty: none (transmit-only port)
+  bool fd_frames = true;                   // CAN_RAW_FD_FRAMES: also receive and send CAN FD
   std::uint32_t error_mask = 0x1FFFFFFFU;  // CAN_ERR_* classes to receive (CAN_ERR_MASK = all; 0 = none)
   bool receive_own = false;                // CAN_RAW_RECV_OWN_MSGS
   int receive_buffer_bytes = 0;            // SO_RCVBUF; 0 keeps the kernel default

@@ -22,7 +22,7 @@
 
 #include "navgw/can/codec.hpp"
 #include "navgw/can/e2e.hpp"
-#include "navgw/gateway/solution.hpp"
+#include "navgw/fusion/solution.hpp"
 
 namespace navgw::gw {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "navgw/fusion/solution.hpp"
 #include "navgw/gateway/config.hpp"
-#include "navgw/gateway/solution.hpp"
 
 namespace navgw::gw {
 

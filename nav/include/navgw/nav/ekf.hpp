@@ -46,10 +46,10 @@
 #include <limits>
 #include <string_view>
 
+#include "navgw/nav/imu_grades.hpp"
 #include "navgw/nav/ins.hpp"
 #include "navgw/nav/kalman.hpp"
 #include "navgw/nav/rotation.hpp"
-#include "navgw/nav/sensor_sim.hpp"
 #include "navgw/nav/types.hpp"
 
 namespace navgw::nav {
@@ -122,7 +122,7 @@ struct EkfProcessNoise {
   double manoeuvre_correlation_time_s = 3.0;
 };
 
-// Process noise and initial bias uncertainty matching a simulated IMU grade (sensor_sim.hpp): ARW/VRW from
+// Process noise and initial bias uncertainty matching an IMU grade (imu_grades.hpp): ARW/VRW from
 // the noise densities, the Gauss-Markov part from the bias instability and correlation time, the random
 // walk as given, the scale-factor, cross-coupling and g-sensitivity sigmas for unestimated_imu_noise().
 // Each bias sigma gets `inflation` (>= 1) for the bias behaviour beyond the grade's nominal values, as
@@ -143,7 +143,7 @@ struct EkfInitialSigma {
   double baro_bias_m = 50.0;
 };
 
-// Initial sigmas for a simulated IMU grade (sensor_sim.hpp): each bias sigma is the grade's turn-on bias (the
+// Initial sigmas for an IMU grade (imu_grades.hpp): each bias sigma is the grade's turn-on bias (the
 // power-up offset the filter has to find) combined with its bias instability; the other sigmas keep their
 // defaults above, which describe the installation, not the IMU.
 [[nodiscard]] EkfInitialSigma initial_sigma_from_imu(const ImuSensorConfig& imu) noexcept;

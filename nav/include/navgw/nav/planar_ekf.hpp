@@ -46,8 +46,8 @@
 
 #include <Eigen/Core>
 
+#include "navgw/nav/imu_grades.hpp"
 #include "navgw/nav/kalman.hpp"
-#include "navgw/nav/sensor_sim.hpp"
 #include "navgw/nav/types.hpp"
 
 namespace navgw::nav {
@@ -96,7 +96,7 @@ struct PlanarEkfInitialSigma {
   double diff_odometry_radpm = 0.002;  // 0.3 % mismatch on a 1.6 m track
 };
 
-// The yaw-rate terms from an IMU grade's z gyro (sensor_sim.hpp): the white noise from its noise density,
+// The yaw-rate terms from an IMU grade's z gyro (imu_grades.hpp): the white noise from its noise density,
 // the bias random walk with the power spectral density 2 sigma^2 / tau + q_rw^2 of its Gauss-Markov
 // instability (the short-term growth, as ekf.hpp models the bias error; Groves (2013) §14.2.6); the other
 // terms keep their defaults.

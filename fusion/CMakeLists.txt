@@ -1,0 +1,28 @@
+# fusion: the navigators — pure (no I/O, no clocks): they turn measurements in SI units into a Solution.
+# Dead reckoning, the strapdown and planar Kalman filters, the fallback between them and the delayed
+# fusion horizon. The gateway's navigator factory configures them.
+add_library(fusion
+  src/navigator.cpp
+  src/dr_navigator.cpp
+  src/ins_navigator.cpp
+  src/planar_navigator.cpp
+  src/fallback_navigator.cpp
+  src/delay_aligner.cpp
+)
+add_library(navgw::fusion ALIAS fusion)
+target_include_directories(fusion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fusion PUBLIC navgw::nav PRIVATE navgw::warnings)
+
+if(NAVGW_BUILD_TESTS)
+  navgw_add_gtest(fusion_tests
+    SOURCES
+      tests/delay_aligner_test.cpp
+      tests/fallback_navigator_test.cpp
+      tests/ins_navigator_test.cpp
+      tests/planar_navigator_test.cpp
+    LIBS navgw::fusion navgw::sim navgw::tools)
+  add_dependencies(fusion_tests navgw)
+  # The shipped configurations as test inputs (shipped_config.hpp).
+  target_include_directories(fusion_tests PRIVATE ${PROJECT_SOURCE_DIR}/gateway/tests)
+  target_compile_definitions(fusion_tests PRIVATE NAVGW_BINARY="$<TARGET_FILE:navgw>")
+endif()

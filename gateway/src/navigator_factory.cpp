@@ -1,0 +1,190 @@
+// Choosing and configuring the navigator from the configuration (navigator_factory.hpp).
+#include "navgw/gateway/navigator_factory.hpp"
+
+#include <numbers>
+
+#include "navgw/fusion/fallback_navigator.hpp"
+#include "navgw/fusion/ins_navigator.hpp"
+#include "navgw/fusion/planar_navigator.hpp"
+#include "navgw/nav/imu_grades.hpp"
+
+namespace navgw::gw {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Filters are tuned with the bias sigmas inflated over the Allan instability to cover unmodelled scale
+// factor and cross-coupling errors (nav-notes: 10-20x).
+constexpr double kBiasInflation = 10.0;
+
+InsNavigatorConfig ins_config_from(const Config& c) {
+  InsNavigatorConfig n;
+  const OdometerFromConfig odometer = odometer_from(c);
+  n.odometry = odometer.odometry;
+  n.speed_scale = odometer.speed_scale;
+  // config.cpp accepts only the grade names parse_imu_grade knows.
+  const nav::ImuSensorConfig imu = nav::imu_grade_config(*nav::parse_imu_grade(c.navigation.imu_grade));
+  n.ekf.process = nav::process_noise_from_imu(imu, kBiasInflation);
+  // The bias priors from the grade as well: a consumer gyro's turn-on bias (~200 deg/h) is far outside the
+  // defaults' 25 deg/h, and a filter that is sure of a wrong bias calibrates the wrong states.
+  n.ekf.initial = nav::initial_sigma_from_imu(imu);
+  n.ekf.max_horizontal_sigma_m = c.navigation.max_position_sigma_m;
+  n.ekf.imu_range.gyro_radps = c.imu->gyro_range * si_scale(c.imu->gyro_unit);
+  n.ekf.imu_range.accel_mps2 = c.imu->accel_range * si_scale(c.imu->accel_unit);
+  if (c.init.source != InitSource::kGnss) {
+    n.initial_position =
+        nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
+  }
+  n.initial_heading_rad = c.init.heading_deg * kDeg;
+  n.initial_heading_sigma_rad = c.init.heading_sigma_deg * kDeg;
+  n.heading_from_magnetometer = c.mag && (c.navigation.heading == HeadingSourceConfig::kMagnetometer ||
+                                          c.navigation.heading == HeadingSourceConfig::kGyroMagnetometer);
+  if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
+  n.has_baro = c.baro.has_value();
+  n.calibration = c.init.calibration;
+  return n;
+}
+
+PlanarNavigatorConfig planar_config_from(const Config& c) {
+  PlanarNavigatorConfig n;
+  const OdometerFromConfig odometer = odometer_from(c);
+  n.odometry = odometer.odometry;
+  n.speed_scale = odometer.speed_scale;
+  n.ekf.max_horizontal_sigma_m = c.navigation.max_position_sigma_m;
+  // config.cpp accepts only the grade names parse_imu_grade knows.
+  const nav::ImuSensorConfig imu = nav::imu_grade_config(*nav::parse_imu_grade(c.navigation.imu_grade));
+  n.ekf.process = nav::planar_process_noise_from_imu(imu);
+  n.ekf.initial = nav::planar_initial_sigma_from_imu(imu);
+  if (c.init.source != InitSource::kGnss) {
+    n.initial_position =
+        nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
+  }
+  if (c.init.heading_configured) n.initial_heading_rad = c.init.heading_deg * kDeg;
+  n.initial_heading_sigma_rad = c.init.heading_sigma_deg * kDeg;
+  n.heading_from_magnetometer = c.mag && (c.navigation.heading == HeadingSourceConfig::kMagnetometer ||
+                                          c.navigation.heading == HeadingSourceConfig::kGyroMagnetometer);
+  if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
+  n.has_baro = c.baro.has_value();
+  n.calibration = c.init.calibration;
+  return n;
+}
+
+}  // namespace
+
+OdometerFromConfig odometer_from(const Config& c) {
+  OdometerFromConfig out;
+  nav::OdometryConfig& o = out.odometry;
+  o.geometry = {c.vehicle.wheelbase_m, c.vehicle.track_front_m, c.vehicle.track_rear_m};
+  for (std::size_t i = 0; i < 4; ++i)
+    o.wheels[i] = {c.vehicle.wheel_radius_m > 0 ? c.vehicle.wheel_radius_m : 0.31, c.vehicle.wheel_scale[i]};
+  o.compensation = c.vehicle.turn_compensation == "axle_average" ? nav::TurnCompensation::kAxleAverage
+                                                                 : nav::TurnCompensation::kLeverArm;
+  o.speed_wheels = c.vehicle.speed_wheels == "front" ? nav::SpeedWheels::kFrontAxle
+                   : c.vehicle.speed_wheels == "all" ? nav::SpeedWheels::kAllFour
+                                                     : nav::SpeedWheels::kRearAxle;
+  if (c.wheels) {
+    const WheelsConfig& w = *c.wheels;
+    o.sign = w.signed_speeds ? nav::SpeedSign::kSigned : nav::SpeedSign::kMagnitudeWithGear;
+    if (w.kind == WheelInput::kTicks) {
+      o.input = nav::WheelInputKind::kTickCounter;
+      o.ticks.width_bits = w.counter_bits;
+      o.ticks.ticks_per_revolution = w.ticks_per_revolution;
+      o.sign = nav::SpeedSign::kMagnitudeWithGear;
+    } else {
+      switch (w.unit) {
+        case SpeedUnit::kKmh:
+          out.speed_scale = 1.0 / 3.6;
+          break;
+        case SpeedUnit::kMps:
+          out.speed_scale = 1.0;
+          break;
+        case SpeedUnit::kMph:
+          out.speed_scale = 0.44704;
+          break;
+        case SpeedUnit::kRpm:
+          out.speed_scale = 2.0 * std::numbers::pi / 60.0;
+          o.input = nav::WheelInputKind::kAngularSpeedRadps;
+          break;
+        case SpeedUnit::kRadps:
+          o.input = nav::WheelInputKind::kAngularSpeedRadps;
+          break;
+      }
+    }
+  }
+  return out;
+}
+
+DrNavigatorConfig dr_config_from(const Config& c) {
+  DrNavigatorConfig d;
+  const OdometerFromConfig odometer = odometer_from(c);
+  d.odometry = odometer.odometry;
+  d.speed_scale = odometer.speed_scale;
+  d.rate_source = c.imu ? RateSource::kImu : c.esc ? RateSource::kEsc : RateSource::kNone;
+  switch (c.navigation.heading) {
+    case HeadingSourceConfig::kGyro:
+      d.heading = nav::HeadingSource::kGyro;
+      break;
+    case HeadingSourceConfig::kOdometry:
+      d.heading = nav::HeadingSource::kDifferentialOdometry;
+      break;
+    case HeadingSourceConfig::kMagnetometer:
+      d.heading = nav::HeadingSource::kMagnetometer;
+      break;
+    case HeadingSourceConfig::kGyroMagnetometer:
+      d.heading = nav::HeadingSource::kGyroSmoothedMagnetic;
+      break;
+  }
+  d.standstill_bias = c.navigation.standstill_bias;
+  d.odometry_bias = c.navigation.odometry_bias;
+  d.max_position_sigma_m = c.navigation.max_position_sigma_m;
+  if (c.baro) {
+    d.has_baro = true;
+    d.baro_height_change_only = c.baro->mode == BaroModeConfig::kHeightChange;
+    d.baro_standard = c.baro->mode == BaroModeConfig::kStandard;
+    if (c.baro->mode == BaroModeConfig::kQnh) d.baro_qnh_pa = c.baro->qnh_hpa * 100.0;
+  }
+  if (c.mag) d.declination_rad = c.mag->declination_deg * kDeg;
+  if (c.init.source != InitSource::kGnss) {
+    d.initial_position =
+        nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
+  }
+  d.initial_heading_rad = c.init.heading_deg * kDeg;
+  d.initial_heading_sigma_rad = c.init.heading_sigma_deg * kDeg;
+  return d;
+}
+
+std::unique_ptr<Navigator> make_navigator(const Config& config) {
+  if (config.navigation.mode == "ins") {
+    // The strapdown filter on a six-axis IMU; the planar filter on an ESC cluster's yaw rate; dead
+    // reckoning behind either.
+    std::unique_ptr<Navigator> filter;
+    if (config.imu) {
+      filter = std::make_unique<InsNavigator>(ins_config_from(config));
+    } else {
+      filter = std::make_unique<PlanarNavigator>(planar_config_from(config));
+    }
+    return std::make_unique<FallbackNavigator>(
+        std::move(filter), std::make_unique<DeadReckoningNavigator>(dr_config_from(config)));
+  }
+  return std::make_unique<DeadReckoningNavigator>(dr_config_from(config));
+}
+
+InputDelays input_delays_from(const Config& c) noexcept {
+  InputDelays d;
+  if (c.imu) d.imu_s = c.imu->delay_s;
+  if (c.esc) d.esc_s = c.esc->delay_s;
+  if (c.wheels) d.wheels_s = c.wheels->delay_s;
+  if (c.gear) d.gear_s = c.gear->delay_s;
+  if (c.steering) d.steering_s = c.steering->delay_s;
+  if (c.baro) d.baro_s = c.baro->delay_s;
+  if (c.mag) d.magnetometer_s = c.mag->delay_s;
+  return d;
+}
+
+std::unique_ptr<Navigator> with_delay_alignment(std::unique_ptr<Navigator> navigator, const Config& config) {
+  const InputDelays delays = input_delays_from(config);
+  if (!(delays.horizon_s() > 0.0)) return navigator;
+  return std::make_unique<DelayAlignedNavigator>(std::move(navigator), delays);
+}
+
+}  // namespace navgw::gw

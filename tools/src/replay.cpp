@@ -1,0 +1,199 @@
+#include "navgw/tools/replay.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <future>
+#include <iostream>
+#include <thread>
+#include <variant>
+
+#include "navgw/can/candump.hpp"
+#include "navgw/tools/batch_worker.hpp"
+#include "navgw/tools/replay_files.hpp"
+#include "navgw/tools/trajectory_io.hpp"
+
+namespace navgw::gw {
+namespace {
+
+constexpr std::size_t kMaxReportedBadLines = 20;
+// Items per hand-over to the file writer: ~1 MB, a few hundred handovers an hour of 200 Hz drive.
+constexpr std::size_t kWriterBatch = 2048;
+
+// What the replay hands to the file writer, in the order it happened.
+struct OutputFrame {
+  std::int64_t t_ns = 0;
+  can::Frame frame;
+};
+using WriterItem = std::variant<Solution, OutputFrame>;
+
+void draw_progress(std::uint64_t bytes, std::uint64_t total, std::uint64_t records, double wall_s) {
+  const double fraction =
+      total > 0 ? std::min(1.0, static_cast<double>(bytes) / static_cast<double>(total)) : 0.0;
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(fraction * kWidth);
+  fmt::print(stderr, "\r[{:=<{}}{: <{}}] {:5.1f} %  {} frames  {:.2f} M frames/s", "", filled, "",
+             kWidth - filled, fraction * 100.0, records,
+             wall_s > 0 ? static_cast<double>(records) / wall_s / 1e6 : 0.0);
+}
+
+}  // namespace
+
+ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  Pipeline pipeline(config);
+
+  std::ifstream file;
+  std::istream* in = &std::cin;
+  std::uint64_t total_bytes = 0;
+  if (options.log != "-") {
+    file.open(options.log, std::ios::binary);
+    if (!file) throw std::runtime_error(fmt::format("{}: cannot open the log", options.log.string()));
+    in = &file;
+    std::error_code ec;
+    total_bytes = std::filesystem::file_size(options.log, ec);
+  } else {
+    std::ios::sync_with_stdio(false);
+  }
+  can::CandumpReader reader(*in);
+
+  // The truth (40 MB of CSV for an hour at 100 Hz) loads beside the replay; the files open once it is in,
+  // before the file writer's first item. A bad truth file fails the replay with its line and column.
+  std::future<std::optional<std::vector<TrajectoryPoint>>> truth =
+      std::async(std::launch::async, [&options]() -> std::optional<std::vector<TrajectoryPoint>> {
+        if (!options.truth) return std::nullopt;
+        TrajectoryLoad t = load_trajectory_csv(*options.truth);
+        if (!t.ok()) throw std::runtime_error(t.error->to_string(options.truth->string()));
+        return std::move(t.points);
+      });
+  std::filesystem::create_directories(options.out_dir);
+  ReplayFilesOptions fo;
+  fo.directory = options.out_dir;
+  fo.name = config.file.stem().string();
+  fo.utc_minus_t_s = utc_offset_of_log(first_frame_time_s(options.log));
+  std::optional<ReplayFiles> files;
+  const auto open_files = [&] {
+    if (!files) files.emplace(fo, truth.get());
+  };
+
+  const std::filesystem::path nav_log = options.out_dir / "nav.log";
+  std::ofstream nav(nav_log, std::ios::trunc);
+  if (!nav) throw std::runtime_error(fmt::format("{}: cannot create", nav_log.string()));
+  can::CandumpWriter writer(nav);
+  const std::string out_iface = pipeline.bus(pipeline.output_bus()).log_interface;
+  can::CandumpRecord out_record;
+  out_record.time = can::CandumpTime::kSeconds;
+  out_record.iface = out_iface;
+  // Files are formatted and written on the worker's thread, in the order the pipeline produced them.
+  BatchWorker<WriterItem> file_writer(
+      [&](const WriterItem& item) {
+        if (const Solution* s = std::get_if<Solution>(&item)) {
+          open_files();
+          files->add(*s);
+          return;
+        }
+        const OutputFrame& f = std::get<OutputFrame>(item);
+        out_record.t_ns = f.t_ns;
+        out_record.frame = f.frame;
+        writer.write(out_record);
+      },
+      kWriterBatch);
+  pipeline.set_observer([&](const Solution& s) { file_writer.push(s); });
+  ReplayResult result;
+  const Pipeline::OutputSink sink = [&](std::int64_t t_ns, const can::Frame& frame) {
+    file_writer.push(OutputFrame{t_ns, frame});
+    ++result.output_frames;
+  };
+
+  // Log interface -> bus, resolved once per interface name of the reader.
+  std::vector<std::optional<std::size_t>> bus_of_reader;
+  std::optional<std::int64_t> first_log_ns;
+  std::optional<std::int64_t> first_record_ns;
+  std::int64_t last_record_ns = 0;
+  const auto real_start = std::chrono::steady_clock::now();
+  can::CandumpRecord rec;
+  std::uint64_t next_progress = 0;
+  for (;;) {
+    const can::ReadResult r = reader.next(rec);
+    if (r == can::ReadResult::kEnd) break;
+    if (r == can::ReadResult::kBadLine) {
+      if (result.bad_line_messages.size() < kMaxReportedBadLines) {
+        const can::CandumpLineError& e = reader.last_error();
+        result.bad_line_messages.push_back(
+            fmt::format("{}:{}:{}: {}", options.log.string(), e.line, e.column, can::describe(e.error)));
+      }
+      continue;
+    }
+    ++result.log_records;
+    if (!first_record_ns) first_record_ns = rec.t_ns;
+    last_record_ns = rec.t_ns;
+    while (bus_of_reader.size() <= rec.bus) {
+      bus_of_reader.push_back(pipeline.bus_for_log_interface(reader.bus_name(bus_of_reader.size())));
+    }
+    const std::optional<std::size_t> bus = bus_of_reader[rec.bus];
+    if (!bus) {
+      ++result.other_interface;
+      continue;
+    }
+    if (options.realtime) {
+      if (!first_log_ns) first_log_ns = rec.t_ns;
+      std::this_thread::sleep_until(real_start + std::chrono::nanoseconds(rec.t_ns - *first_log_ns));
+    }
+    pipeline.on_frame(*bus, can::TimedFrame{rec.t_ns, rec.frame}, sink);
+    if (options.progress && result.log_records >= next_progress) {
+      next_progress = result.log_records + 50000;
+      draw_progress(reader.stats().bytes, total_bytes, result.log_records,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+    }
+  }
+  if (options.progress) {
+    draw_progress(reader.stats().bytes, total_bytes, result.log_records,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+    fmt::print(stderr, "\n");
+  }
+  file_writer.finish();
+  nav.flush();
+  if (!nav) throw std::runtime_error(fmt::format("{}: write failed", nav_log.string()));
+
+  result.counters = pipeline.counters();
+  result.bad_log_lines = reader.stats().bad_lines;
+  RunCounters rc;
+  rc.input_frames = result.log_records;
+  rc.unknown_id = result.counters.unknown_id + result.counters.unmapped + result.other_interface;
+  rc.bad_log_lines = result.bad_log_lines;
+  if (first_record_ns) {
+    rc.first_frame_s = static_cast<double>(*first_record_ns) * 1e-9;
+    rc.last_frame_s = static_cast<double>(last_record_ns) * 1e-9;
+  }
+  for (const OutputMessageCount& o : pipeline.output_message_counts())
+    rc.outputs.push_back({o.name, o.id, o.extended, o.frames});
+  for (const MessageCount& m : pipeline.message_counts()) {
+    MessageFrameCounts c;
+    c.bus = config.find_bus(m.bus)->log_interface;
+    c.name = m.message;
+    c.id = m.id;
+    c.extended = m.extended;
+    c.decoded = m.accepted;
+    c.rejected_checksum = m.rejected_checksum;
+    c.rejected_counter = m.rejected_counter;
+    c.rejected_length = m.rejected_length;
+    c.rejected_range = m.rejected_range;
+    rc.messages.push_back(c);
+  }
+  SummaryInputs si;
+  si.generator = "navgw 0.1.0";
+  si.log = options.log.string();
+  si.config = config.file.string();
+  si.truth = options.truth ? options.truth->string() : "";
+  open_files();  // a log without solutions
+  files->finish(si, rc);
+  result.files = files->files();
+  result.files.insert(result.files.begin(), nav_log);
+  if (files->comparison() != nullptr) result.truth = files->comparison()->report();
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace navgw::gw
