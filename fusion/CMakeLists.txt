@@ -2,7 +2,7 @@
 # Dead reckoning, the strapdown and planar Kalman filters, the fallback between them and the delayed
 # fusion horizon. The gateway's navigator factory configures them.
 add_library(fusion
-  src/navigator.cpp
+  src/vehicle_inputs.cpp
   src/dr_navigator.cpp
   src/ins_navigator.cpp
   src/planar_navigator.cpp
@@ -20,9 +20,6 @@ if(NAVGW_BUILD_TESTS)
       tests/fallback_navigator_test.cpp
       tests/ins_navigator_test.cpp
       tests/planar_navigator_test.cpp
-    LIBS navgw::fusion navgw::sim navgw::tools)
-  add_dependencies(fusion_tests navgw)
-  # The shipped configurations as test inputs (shipped_config.hpp).
-  target_include_directories(fusion_tests PRIVATE ${PROJECT_SOURCE_DIR}/gateway/tests)
-  target_compile_definitions(fusion_tests PRIVATE NAVGW_BINARY="$<TARGET_FILE:navgw>")
+      tests/vehicle_inputs_test.cpp
+    LIBS navgw::fusion navgw::sim)
 endif()

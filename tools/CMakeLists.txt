@@ -41,7 +41,10 @@ if(NAVGW_BUILD_TESTS)
       tests/cli_dbc_test.cpp
       tests/cli_log_test.cpp
       tests/cli_ins_test.cpp
+      tests/replay_navigation_test.cpp
     LIBS navgw::tools)
+  # The shipped configurations as test inputs (shipped_config.hpp).
+  target_include_directories(tools_tests PRIVATE ${PROJECT_SOURCE_DIR}/gateway/tests)
   # End-to-end tests of the command-line contracts run the real binary.
   add_dependencies(tools_tests navgw)
   target_compile_definitions(tools_tests PRIVATE NAVGW_BINARY="$<TARGET_FILE:navgw>")

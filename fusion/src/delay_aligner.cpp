@@ -19,6 +19,22 @@ double InputDelays::horizon_s() const noexcept {
   return std::max({imu_s, esc_s, wheels_s, gear_s, steering_s, baro_s, magnetometer_s});
 }
 
+double InputDelays::of(const Measurement& measurement) const noexcept {
+  struct Latency {
+    const InputDelays& d;
+    double operator()(const nav::ImuSample&) const noexcept { return d.imu_s; }
+    double operator()(const EscSample&) const noexcept { return d.esc_s; }
+    double operator()(const WheelSample&) const noexcept { return d.wheels_s; }
+    double operator()(const GearSample&) const noexcept { return d.gear_s; }
+    double operator()(const SteeringSample&) const noexcept { return d.steering_s; }
+    double operator()(const BaroSample&) const noexcept { return d.baro_s; }
+    double operator()(const MagSample&) const noexcept { return d.magnetometer_s; }
+    double operator()(const GnssSample&) const noexcept { return 0.0; }
+    double operator()(const SensorTimeouts&) const noexcept { return 0.0; }
+  };
+  return std::visit(Latency{*this}, measurement);
+}
+
 void extrapolate_solution(Solution& s, double dt_s) noexcept {
   const nav::Geodetic pos{s.lat_rad, s.lon_rad, s.h_m};
   const nav::Vec3 v_n(s.vn_mps, s.ve_mps, s.vd_mps);
@@ -47,86 +63,31 @@ DelayAlignedNavigator::DelayAlignedNavigator(std::unique_ptr<Navigator> inner, c
   heap_.reserve(kQueueReserve);
 }
 
-void DelayAlignedNavigator::queue(double t_s, double arrival_s, Input input) {
+void DelayAlignedNavigator::update(const Measurement& measurement) {
+  // The measurement describes its arrival time minus its sensor's latency.
+  const double arrival_s = measurement_time_s(measurement);
+  const double delay_s = delays_.of(measurement);
+  Measurement delayed = measurement;
+  std::visit([delay_s](auto& sample) { sample.t_s -= delay_s; }, delayed);
   const auto later = [](const Queued& a, const Queued& b) {
     return a.t_s != b.t_s ? a.t_s > b.t_s : a.order > b.order;
   };
-  heap_.push_back({t_s, arrivals_++, std::move(input)});
+  heap_.push_back({arrival_s - delay_s, arrivals_++, std::move(delayed)});
   std::push_heap(heap_.begin(), heap_.end(), later);
   // Every input still to arrive (at arrival_s or later, with a latency of at most H) describes a time of at
   // least arrival_s - H: everything up to then is complete and goes to the navigator in time order.
   const double due_s = arrival_s - horizon_s_;
   while (!heap_.empty() && heap_.front().t_s <= due_s) {
     std::pop_heap(heap_.begin(), heap_.end(), later);
-    const Input next = std::move(heap_.back().input);
+    const Measurement next = std::move(heap_.back().measurement);
     heap_.pop_back();
-    dispatch(next);
+    inner_->update(next);
   }
-}
-
-void DelayAlignedNavigator::dispatch(const Input& input) {
-  struct Visitor {
-    Navigator& n;
-    void operator()(const nav::ImuSample& s) const { n.on_imu(s); }
-    void operator()(const EscSample& s) const { n.on_esc(s); }
-    void operator()(const WheelSample& s) const { n.on_wheels(s); }
-    void operator()(const Gear& g) const { n.on_gear(g.t_s, g.gear); }
-    void operator()(const Steering& s) const { n.on_steering(s.t_s, s.angle_rad); }
-    void operator()(const Baro& b) const { n.on_baro(b.t_s, b.pressure_pa); }
-    void operator()(const Mag& m) const { n.on_mag(m.t_s, m.field_b); }
-    void operator()(const GnssSample& s) const { n.on_gnss(s); }
-    void operator()(const Timeouts& t) const { n.on_timeouts(t.t_s, t.timed_out); }
-  };
-  std::visit(Visitor{*inner_}, input);
-}
-
-void DelayAlignedNavigator::on_imu(const nav::ImuSample& sample) {
-  nav::ImuSample s = sample;
-  s.t_s -= delays_.imu_s;
-  queue(s.t_s, sample.t_s, s);
-}
-
-void DelayAlignedNavigator::on_esc(const EscSample& sample) {
-  EscSample s = sample;
-  s.t_s -= delays_.esc_s;
-  queue(s.t_s, sample.t_s, s);
-}
-
-void DelayAlignedNavigator::on_wheels(const WheelSample& sample) {
-  WheelSample s = sample;
-  s.t_s -= delays_.wheels_s;
-  queue(s.t_s, sample.t_s, s);
-}
-
-void DelayAlignedNavigator::on_gear(double t_s, nav::Gear gear) {
-  queue(t_s - delays_.gear_s, t_s, Gear{t_s - delays_.gear_s, gear});
-}
-
-void DelayAlignedNavigator::on_steering(double t_s, double road_wheel_angle_rad) {
-  queue(t_s - delays_.steering_s, t_s, Steering{t_s - delays_.steering_s, road_wheel_angle_rad});
-}
-
-void DelayAlignedNavigator::on_baro(double t_s, double pressure_pa) {
-  queue(t_s - delays_.baro_s, t_s, Baro{t_s - delays_.baro_s, pressure_pa});
-}
-
-void DelayAlignedNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
-  queue(t_s - delays_.magnetometer_s, t_s, Mag{t_s - delays_.magnetometer_s, field_b});
-}
-
-void DelayAlignedNavigator::on_gnss(const GnssSample& sample) {
-  // The fix keeps its time and age: the navigators align it themselves.
-  queue(sample.t_s, sample.t_s, sample);
-}
-
-void DelayAlignedNavigator::on_timeouts(double t_s, std::uint8_t timed_out) {
-  queue(t_s, t_s, Timeouts{t_s, timed_out});
 }
 
 void DelayAlignedNavigator::fill(double t_s, Solution& out) const {
   inner_->fill(t_s - horizon_s_, out);
   extrapolate_solution(out, horizon_s_);
-  out.t_s = t_s;
 }
 
 }  // namespace navgw::gw

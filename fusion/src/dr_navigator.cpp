@@ -19,14 +19,19 @@ constexpr double kStandardGravityMps2 = 9.80665;
 
 DeadReckoningNavigator::DeadReckoningNavigator(const DrNavigatorConfig& config)
     : config_(config),
-      odometer_(config.odometry),
+      inputs_(config.common.odometry),
       detector_(nav::StationaryDetectorConfig{}),
-      initial_heading_sigma_rad_(config.initial_heading_sigma_rad) {
-  if (config_.initial_position) start(0.0, *config_.initial_position, config_.initial_heading_rad);
+      initial_heading_sigma_rad_(config.common.initial_heading_sigma_rad) {
+  if (config_.common.initial_position)
+    start(0.0, *config_.common.initial_position, config_.common.initial_heading_rad.value_or(0.0));
 }
 
-void DeadReckoningNavigator::continue_from(const Solution& s) {
-  start(s.t_s, {s.lat_rad, s.lon_rad, s.h_m}, s.heading_rad);
+void DeadReckoningNavigator::update(const Measurement& measurement) {
+  inputs_.dispatch(measurement, *this);
+}
+
+void DeadReckoningNavigator::continue_from(double t_s, const Solution& s) {
+  start(t_s, {s.lat_rad, s.lon_rad, s.h_m}, s.heading_rad);
   initial_heading_sigma_rad_ = s.sigma_heading_rad;
   initial_position_sigma_m_ = std::hypot(s.sigma_north_m, s.sigma_east_m);
   distance_abs_m_ = 0.0;
@@ -35,17 +40,17 @@ void DeadReckoningNavigator::continue_from(const Solution& s) {
 
 void DeadReckoningNavigator::start(double t_s, const nav::Geodetic& position, double heading_rad) {
   nav::DeadReckoningConfig dc;
-  dc.dimension = config_.has_baro ? nav::DrDimension::k3D : nav::DrDimension::k2D;
+  dc.dimension = config_.common.has_baro ? nav::DrDimension::k3D : nav::DrDimension::k2D;
   dc.vertical_source = nav::VerticalSource::kHeight;
-  dc.heading_source = config_.heading;
+  dc.heading_source = config_.common.heading;
   dc.rate_sampling = config_.rate_source == RateSource::kImu ? nav::RateSampling::kIntervalMean
                                                              : nav::RateSampling::kInstantaneous;
-  dc.declination_rad = config_.declination_rad;
+  dc.declination_rad = config_.common.declination_rad;
   dc.compensate_earth_rotation = true;
   nav::DrInitialState init;
   init.t_s = t_s;
   init.heading_rad = heading_rad;
-  init.speed_mps = have_odo_ ? odo_.speed_mps : 0.0;
+  init.speed_mps = inputs_.odometer_speed_mps();
   init.origin = position;
   origin_ = position;
   dr_.emplace(dc, init);
@@ -71,41 +76,29 @@ double DeadReckoningNavigator::bias_sigma_radps() const noexcept {
   return config_.gyro_bias_sigma_radps;
 }
 
-void DeadReckoningNavigator::on_wheels(const WheelSample& sample) {
-  nav::OdometryInput in = odometry_input(sample, config_.speed_scale, gear_, steering_rad_);
-  const bool any_backwards = std::any_of(sample.backwards.begin(), sample.backwards.end(),
-                                         [](const std::optional<bool>& b) { return b.value_or(false); });
-  // Direction signals on a magnitude input decide the sign the gear would otherwise give.
-  if (any_backwards && config_.odometry.sign == nav::SpeedSign::kMagnitudeWithGear &&
-      config_.odometry.input == nav::WheelInputKind::kTickCounter) {
-    in.gear = nav::Gear::kReverse;
-  }
+void DeadReckoningNavigator::on(const WheelSample& sample) {
+  nav::OdometryInput in = inputs_.odometry_input(sample);
   if (config_.rate_source != RateSource::kNone) in.yaw_rate_radps = omega_radps_.z();
   if (config_.rate_source != RateSource::kNone) {
     in.specific_force_x_mps2 = f_mps2_.x();
     if (levelled_) in.pitch_rad = level_.pitch_rad;
   }
-  const nav::OdometryOutput out = odometer_.update(in);
-  if (out.has(nav::OdometryFlag::kTimeNotIncreasing)) return;
-  odo_ = out;
-  have_odo_ = out.usable();
-  odo_t_s_ = sample.t_s;
-  if (have_odo_) used_.mark(kSensorWheels, sample.t_s);
-  set_event(events_, kWheelSlip, out.usable() && !out.trusted());
+  if (!inputs_.update_odometer(in)) return;
+  if (inputs_.have_odometry()) inputs_.mark_used(kSensorWheels, sample.t_s);
   if (config_.rate_source == RateSource::kNone) step_dr(sample.t_s, std::nullopt, std::nullopt);
 }
 
-void DeadReckoningNavigator::on_imu(const nav::ImuSample& sample) {
+void DeadReckoningNavigator::on(const nav::ImuSample& sample) {
   f_mps2_ = sample.f_ib_b_mps2;
-  used_.mark(kSensorImu, sample.t_s);
+  inputs_.mark_used(kSensorImu, sample.t_s);
   rate_sample(sample.t_s, sample.omega_ib_b_radps, true);
 }
 
-void DeadReckoningNavigator::on_esc(const EscSample& sample) {
+void DeadReckoningNavigator::on(const EscSample& sample) {
   if (sample.accel_x_mps2) f_mps2_.x() = *sample.accel_x_mps2;
   if (sample.accel_y_mps2) f_mps2_.y() = *sample.accel_y_mps2;
   f_mps2_.z() = -kStandardGravityMps2;  // a level vehicle's vertical specific force: the ESC has no z axis
-  used_.mark(kSensorEsc, sample.t_s);
+  inputs_.mark_used(kSensorEsc, sample.t_s);
   rate_sample(sample.t_s, nav::Vec3(0.0, 0.0, sample.yaw_rate_radps), false);
 }
 
@@ -143,16 +136,14 @@ void DeadReckoningNavigator::rate_sample(double t_s, const nav::Vec3& omega_radp
   const double dt = last_rate_t_s_ < 0 ? 0.0 : t_s - last_rate_t_s_;
   if (last_rate_t_s_ >= 0 && dt <= 0) return;
   last_rate_t_s_ = t_s;
-  double max_wheel = 0.0;
-  for (double s : odo_.wheel_speed_mps)
-    max_wheel = std::max(max_wheel, std::abs(s));
-  const bool wheels_at_rest = have_odo_ && max_wheel < kWheelsAtRestMps;
+  const bool have_odo = inputs_.have_odometry();
+  const double max_wheel = inputs_.max_wheel_speed_mps();
+  const bool wheels_at_rest = have_odo && max_wheel < kWheelsAtRestMps;
   bool stationary = wheels_at_rest;
   if (full_triad) {
     nav::ImuSample s{t_s, omega_radps, f_mps2_};
-    stationary =
-        detector_.update(s, have_odo_ ? std::optional<double>(max_wheel) : std::nullopt).stationary &&
-        (wheels_at_rest || !have_odo_);
+    stationary = detector_.update(s, have_odo ? std::optional<double>(max_wheel) : std::nullopt).stationary &&
+                 (wheels_at_rest || !have_odo);
   }
   update_standstill(t_s, stationary, omega_radps);
 
@@ -162,8 +153,9 @@ void DeadReckoningNavigator::rate_sample(double t_s, const nav::Vec3& omega_radp
       nav::dcm_from_euler({level_.roll_rad, level_.pitch_rad, dr_ ? dr_->solution().heading_rad : 0.0});
   const nav::Vec3 earth_b = C_b_n.transpose() * nav::omega_ie_n(origin_.lat_rad);
 
-  if (config_.odometry_bias && !stationary && have_odo_ && odo_.yaw_rate_radps) {
-    odo_bias_.add(omega_radps.z() - earth_b.z(), *odo_.yaw_rate_radps, odo_.speed_mps, dt);
+  const nav::OdometryOutput& odo = inputs_.odometry();
+  if (config_.odometry_bias && !stationary && have_odo && odo.yaw_rate_radps) {
+    odo_bias_.add(omega_radps.z() - earth_b.z(), *odo.yaw_rate_radps, odo.speed_mps, dt);
     const nav::OdometryGyroBias e = odo_bias_.estimate();
     // Used only without a standstill estimate, and once the regression has separated bias and speed term.
     if (!bias_sigma_from_rest_radps_ && e.sigma_bias_radps < 0.5 * config_.gyro_bias_sigma_radps) {
@@ -174,7 +166,7 @@ void DeadReckoningNavigator::rate_sample(double t_s, const nav::Vec3& omega_radp
   // ZARU: at rest the heading holds; feed the rate a perfect gyro would measure.
   omega_radps_ = stationary ? earth_b : nav::Vec3(omega_radps - gyro_bias_radps_);
   if (!full_triad) omega_radps_.x() = omega_radps_.y() = 0.0;
-  set_event(events_, kZuptActive | kZaruActive, stationary);
+  inputs_.set_event(kZuptActive | kZaruActive, stationary);
   if (full_triad) {
     step_dr(t_s, omega_radps_, std::nullopt);
   } else {
@@ -184,14 +176,13 @@ void DeadReckoningNavigator::rate_sample(double t_s, const nav::Vec3& omega_radp
 
 void DeadReckoningNavigator::step_dr(double t_s, const std::optional<nav::Vec3>& omega_nb,
                                      std::optional<double> yaw_rate) {
-  t_last_s_ = std::max(t_last_s_, t_s);
   if (!dr_) return;
   nav::DrInput in;
   in.t_s = t_s;
-  in.speed_mps = have_odo_ ? odo_.speed_mps : 0.0;
+  in.speed_mps = inputs_.odometer_speed_mps();
   in.omega_ib_b_radps = omega_nb;
   in.yaw_rate_radps = yaw_rate;
-  if (have_odo_) in.odometry_yaw_rate_radps = odo_.yaw_rate_radps;
+  if (inputs_.have_odometry()) in.odometry_yaw_rate_radps = inputs_.odometry().yaw_rate_radps;
   in.magnetic_heading_rad = mag_heading_rad_;
   if (levelled_) {
     in.roll_rad = level_.roll_rad;
@@ -206,18 +197,9 @@ void DeadReckoningNavigator::step_dr(double t_s, const std::optional<nav::Vec3>&
   cross_track_sigma_m_ += ds * heading_sigma_rad(t_s);
 }
 
-void DeadReckoningNavigator::on_gear(double t_s, nav::Gear gear) {
-  gear_ = gear;
-  used_.mark(kSensorGear, t_s);
-}
-
-void DeadReckoningNavigator::on_steering(double t_s, double road_wheel_angle_rad) {
-  steering_rad_ = road_wheel_angle_rad;
-  used_.mark(kSensorSteering, t_s);
-}
-
-void DeadReckoningNavigator::on_baro(double t_s, double pressure_pa) {
-  if (!config_.has_baro) return;
+void DeadReckoningNavigator::on(const BaroSample& sample) {
+  if (!config_.common.has_baro) return;
+  const double pressure_pa = sample.pressure_pa;
   if (!baro_calibrated_) {
     if (config_.baro_qnh_pa) {
       altimeter_.set_qnh(*config_.baro_qnh_pa);
@@ -234,42 +216,30 @@ void DeadReckoningNavigator::on_baro(double t_s, double pressure_pa) {
   const nav::BaroHeight h = altimeter_.height(pressure_pa);
   if (!h.ok()) return;
   baro_height_m_ = h.mode == nav::BaroMode::kHeightChange ? origin_.h_m + h.height_m : h.height_m;
-  used_.mark(kSensorBaro, t_s);
+  inputs_.mark_used(kSensorBaro, sample.t_s);
 }
 
-void DeadReckoningNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
-  mag_heading_rad_ = nav::magnetic_heading_rad(field_b, level_.roll_rad, level_.pitch_rad);
-  if (config_.heading == nav::HeadingSource::kMagnetometer ||
-      config_.heading == nav::HeadingSource::kGyroSmoothedMagnetic)
-    used_.mark(kSensorMag, t_s);
+void DeadReckoningNavigator::on(const MagSample& sample) {
+  mag_heading_rad_ = nav::magnetic_heading_rad(sample.field_b, level_.roll_rad, level_.pitch_rad);
+  if (config_.common.heading == nav::HeadingSource::kMagnetometer ||
+      config_.common.heading == nav::HeadingSource::kGyroSmoothedMagnetic)
+    inputs_.mark_used(kSensorMag, sample.t_s);
 }
 
-void DeadReckoningNavigator::on_gnss(const GnssSample& sample) {
+void DeadReckoningNavigator::on(const GnssSample& sample) {
   if (dr_) return;  // dead reckoning uses GNSS only to initialise
-  double heading = config_.initial_heading_rad;
+  double heading = config_.common.initial_heading_rad.value_or(0.0);
   if (sample.v_eb_n_mps && std::hypot(sample.v_eb_n_mps->x(), sample.v_eb_n_mps->y()) > 2.0) {
     heading = std::atan2(sample.v_eb_n_mps->y(), sample.v_eb_n_mps->x());  // course over ground
   }
   start(sample.t_s, {sample.lat_rad, sample.lon_rad, sample.h_m.value_or(0.0)}, heading);
-  used_.mark(kSensorGnss, sample.t_s);
-}
-
-void DeadReckoningNavigator::on_timeouts(double, std::uint8_t timed_out) {
-  timed_out_ = timed_out;
+  inputs_.mark_used(kSensorGnss, sample.t_s);
 }
 
 void DeadReckoningNavigator::fill(double t_s, Solution& out) const {
-  out.t_s = t_s;
-  out.timed_out = timed_out_;
-  out.events = events_;
-  out.used = used_.recent(t_s);
-  out.speed_mps = have_odo_ ? odo_.speed_mps : 0.0;
-  out.rate_x_radps = omega_radps_.x();
-  out.rate_y_radps = omega_radps_.y();
-  out.rate_z_radps = omega_radps_.z();
-  out.accel_x_mps2 = f_mps2_.x();
-  out.accel_y_mps2 = f_mps2_.y();
-  out.accel_z_mps2 = f_mps2_.z();
+  inputs_.fill_status(t_s, out);
+  out.speed_mps = inputs_.odometer_speed_mps();
+  set_motion(out, omega_radps_, f_mps2_);
   out.gyro_bias_x_radps = gyro_bias_radps_.x();
   out.gyro_bias_y_radps = gyro_bias_radps_.y();
   out.gyro_bias_z_radps = gyro_bias_radps_.z();
@@ -304,10 +274,10 @@ void DeadReckoningNavigator::fill(double t_s, Solution& out) const {
   out.sigma_vd_mps = 0.1;
   out.sigma_roll_rad = out.sigma_pitch_rad = levelled_ ? 0.002 : 0.05;
 
-  const bool wheels_ok = have_odo_ && (timed_out_ & kSensorWheels) == 0;
-  const bool rate_ok =
-      config_.rate_source == RateSource::kNone ||
-      (timed_out_ & (config_.rate_source == RateSource::kImu ? kSensorImu : kSensorEsc)) == 0;
+  const std::uint8_t timed_out = inputs_.timed_out();
+  const bool wheels_ok = inputs_.have_odometry() && (timed_out & kSensorWheels) == 0;
+  const bool rate_ok = config_.rate_source == RateSource::kNone ||
+                       (timed_out & (config_.rate_source == RateSource::kImu ? kSensorImu : kSensorEsc)) == 0;
   out.valid = 0;
   if (levelled_) out.valid |= kAttitudeValid;
   if (rate_ok) out.valid |= kHeadingValid;

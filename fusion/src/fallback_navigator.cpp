@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <utility>
+#include <variant>
 
 #include "navgw/fusion/delay_aligner.hpp"
 
@@ -30,6 +31,7 @@ void FallbackNavigator::check(double t_s) {
   filter_->fill(t_s, s);
   if (usable(s)) {
     last_usable_ = s;
+    last_usable_t_s_ = t_s;
     have_usable_ = true;
     falling_back_ = false;
     return;
@@ -38,9 +40,8 @@ void FallbackNavigator::check(double t_s) {
   if (have_usable_) {
     // Hand over from where the filter last was usable, moved on to now.
     Solution from = last_usable_;
-    extrapolate_solution(from, t_s - from.t_s);
-    from.t_s = t_s;
-    dr_->continue_from(from);
+    extrapolate_solution(from, t_s - last_usable_t_s_);
+    dr_->continue_from(t_s, from);
     distance_offset_m_ = from.distance_m;
     falling_back_ = true;
     ++fallbacks_;
@@ -54,58 +55,23 @@ void FallbackNavigator::check(double t_s) {
   falling_back_ = d.mode != NavMode::kInitialising;
 }
 
-void FallbackNavigator::on_imu(const nav::ImuSample& sample) {
-  filter_->on_imu(sample);
-  dr_->on_imu(sample);
-  check(sample.t_s);
-}
-
-void FallbackNavigator::on_esc(const EscSample& sample) {
-  filter_->on_esc(sample);
-  dr_->on_esc(sample);
-  check(sample.t_s);
-}
-
-void FallbackNavigator::on_wheels(const WheelSample& sample) {
-  filter_->on_wheels(sample);
-  dr_->on_wheels(sample);
-  check(sample.t_s);
-}
-
-void FallbackNavigator::on_gear(double t_s, nav::Gear gear) {
-  filter_->on_gear(t_s, gear);
-  dr_->on_gear(t_s, gear);
-}
-
-void FallbackNavigator::on_steering(double t_s, double road_wheel_angle_rad) {
-  filter_->on_steering(t_s, road_wheel_angle_rad);
-  dr_->on_steering(t_s, road_wheel_angle_rad);
-}
-
-void FallbackNavigator::on_baro(double t_s, double pressure_pa) {
-  filter_->on_baro(t_s, pressure_pa);
-  dr_->on_baro(t_s, pressure_pa);
-}
-
-void FallbackNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
-  filter_->on_mag(t_s, field_b);
-  dr_->on_mag(t_s, field_b);
-}
-
-void FallbackNavigator::on_gnss(const GnssSample& sample) {
-  filter_->on_gnss(sample);
-  dr_->on_gnss(sample);
-  check(sample.t_s);
-}
-
-void FallbackNavigator::on_timeouts(double t_s, std::uint8_t timed_out) {
-  filter_->on_timeouts(t_s, timed_out);
-  dr_->on_timeouts(t_s, timed_out);
-  // A new timeout can end the filter's usability while no input arrives any more (the IMU went silent):
-  // decide now rather than at the next input.
-  if (timed_out != timed_out_) next_check_s_ = std::min(next_check_s_, t_s);
-  timed_out_ = timed_out;
-  check(t_s);
+void FallbackNavigator::update(const Measurement& measurement) {
+  filter_->update(measurement);
+  dr_->update(measurement);
+  if (const auto* t = std::get_if<SensorTimeouts>(&measurement)) {
+    // A new timeout can end the filter's usability while no input arrives any more (the IMU went silent):
+    // decide now rather than at the next input.
+    if (t->timed_out != timed_out_) next_check_s_ = std::min(next_check_s_, t->t_s);
+    timed_out_ = t->timed_out;
+    check(t->t_s);
+    return;
+  }
+  // The rates, the wheels and the fixes move the solution on; gear, steering, baro and magnetometer
+  // samples alone do not need a decision.
+  if (std::holds_alternative<nav::ImuSample>(measurement) || std::holds_alternative<EscSample>(measurement) ||
+      std::holds_alternative<WheelSample>(measurement) || std::holds_alternative<GnssSample>(measurement)) {
+    check(measurement_time_s(measurement));
+  }
 }
 
 void FallbackNavigator::fill(double t_s, Solution& out) const {

@@ -12,7 +12,6 @@
 namespace navgw::gw {
 namespace {
 
-constexpr double kWheelsAtRestS = 1.0;          // wheels silent this long before a standstill is declared
 constexpr double kAlignedTiltSigmaRad = 0.005;  // fine levelling done (0.3 deg)
 // In-motion start: the specific force includes the vehicle's acceleration (up to ~3 m/s^2 in traffic,
 // i.e. ~0.3 rad of apparent tilt, but typically < 0.5 m/s^2 on a cruise), so the levelling is coarse.
@@ -51,17 +50,17 @@ InsNavigator::InsNavigator(const InsNavigatorConfig& config)
     : config_(config),
       ekf_(config.ekf),
       detector_(nav::StationaryDetectorConfig{}),
-      odometer_(config.odometry) {}
+      inputs_(config.common.odometry) {}
 
-void InsNavigator::note(const nav::UpdateResult& r, std::uint8_t rejected_event) {
-  set_event(events_, rejected_event, r.rejected > 0);
+void InsNavigator::update(const Measurement& measurement) {
+  inputs_.dispatch(measurement, *this);
 }
 
 void InsNavigator::initialize(double t_s, const nav::StationaryStatus& rest) {
-  const nav::Geodetic position = config_.initial_position.value_or(fix_.value_or(nav::Geodetic{}));
-  double heading = config_.initial_heading_rad;
-  double sigma_heading = config_.initial_heading_sigma_rad;
-  if (config_.heading_from_magnetometer && mag_heading_rad_) {
+  const nav::Geodetic position = config_.common.initial_position.value_or(fix_.value_or(nav::Geodetic{}));
+  double heading = config_.common.initial_heading_rad.value_or(0.0);
+  double sigma_heading = config_.common.initial_heading_sigma_rad;
+  if (config_.common.heading_from_magnetometer() && mag_heading_rad_) {
     heading = *mag_heading_rad_;
     sigma_heading = config_.ekf.noise.mag_heading_rad;
   }
@@ -80,13 +79,13 @@ void InsNavigator::initialize(double t_s, const nav::StationaryStatus& rest) {
 
 void InsNavigator::start_filter(double t_s, nav::EkfInitialState& init) {
   // A position from a GNSS fix has the fix's vertical accuracy as its height sigma.
-  if (!config_.initial_position) init.sigma_height_m = fix_sigma_height_m_;
+  if (!config_.common.initial_position) init.sigma_height_m = fix_sigma_height_m_;
   if (baro_height_m_) {
     // The reference calibration at the initial height: the bias error is that height's error.
     init.baro_bias_m = *baro_height_m_ - init.nav.pos.h_m;
     init.baro_bias_from_height = true;
   }
-  apply_calibration(config_.calibration, init);
+  apply_calibration(config_.common.calibration, init);
   // The heading above is the vehicle's (configured, magnetic or GNSS course); the IMU's differs by the
   // mounting yaw, C_b_n = C_v_n C_b_v: turn the attitude about the local vertical by it.
   init.nav.C_b_n = nav::dcm_from_euler({0.0, 0.0, init.mount_yaw_rad}) * init.nav.C_b_n;
@@ -102,7 +101,7 @@ void InsNavigator::initialize_in_motion(double t_s) {
   const nav::LevelAttitude level = nav::level_from_specific_force(ekf_.f_ib_b_mps2());
   nav::EkfInitialState init;
   init.nav.t_s = t_s;
-  init.nav.pos = config_.initial_position.value_or(*fix_);
+  init.nav.pos = config_.common.initial_position.value_or(*fix_);
   init.nav.v_eb_n_mps = v;
   init.nav.C_b_n = nav::dcm_from_euler({level.roll_rad, level.pitch_rad, std::atan2(v.y(), v.x())});
   init.sigma_level_rad = kInMotionLevelSigmaRad;
@@ -111,17 +110,18 @@ void InsNavigator::initialize_in_motion(double t_s) {
   moved_ = true;
 }
 
-void InsNavigator::on_imu(const nav::ImuSample& sample) {
+void InsNavigator::on(const nav::ImuSample& sample) {
   if (last_imu_t_s_ >= 0 && !(sample.t_s > last_imu_t_s_)) return;
   const double t_prev = last_imu_t_s_ < 0 ? sample.t_s - 0.01 : last_imu_t_s_;
   last_imu_t_s_ = sample.t_s;
-  used_.mark(kSensorImu, sample.t_s);
-  const nav::StationaryStatus st =
-      detector_.update(sample, have_odo_ ? std::optional<double>(max_wheel_mps_) : std::nullopt);
-  stationary_ = st.stationary && (!have_odo_ || sample.t_s - wheels_moving_at_s_ > kWheelsAtRestS);
+  inputs_.mark_used(kSensorImu, sample.t_s);
+  const bool have_odo = inputs_.have_odometry();
+  const nav::StationaryStatus st = detector_.update(
+      sample, have_odo ? std::optional<double>(inputs_.max_wheel_speed_mps()) : std::nullopt);
+  stationary_ = st.stationary && (!have_odo || inputs_.wheels_silent(sample.t_s));
   if (!ekf_.initialized()) {
     (void)ekf_.predict(nav::to_increment(sample, t_prev));  // only keeps the latest rates for fill()
-    if (stationary_ && (config_.initial_position || fix_)) {
+    if (stationary_ && (config_.common.initial_position || fix_)) {
       initialize(sample.t_s, st);
     } else if (!stationary_ && fix_velocity_ && sample.t_s - fix_t_s_ <= kInMotionMaxFixAgeS &&
                std::hypot(fix_velocity_->x(), fix_velocity_->y()) >= config_.min_course_speed_mps) {
@@ -130,7 +130,7 @@ void InsNavigator::on_imu(const nav::ImuSample& sample) {
     return;
   }
   (void)ekf_.predict(nav::to_increment(sample, t_prev));
-  set_event(events_, kZuptActive | kZaruActive, false);
+  inputs_.set_event(kZuptActive | kZaruActive, false);
   if (stationary_) {
     // At most every kZuptIntervalS: consecutive IMU intervals at rest share their vibration, so fusing
     // every one of a fast IMU's samples as independent evidence would overstate it, at six scalar
@@ -140,78 +140,58 @@ void InsNavigator::on_imu(const nav::ImuSample& sample) {
       (void)ekf_.update_zero_rate();
       last_zupt_t_s_ = sample.t_s;
     }
-    events_ |= kZuptActive | kZaruActive;
+    inputs_.set_event(kZuptActive | kZaruActive, true);
   } else {
     moved_ = true;
   }
 }
 
-void InsNavigator::on_esc(const EscSample& sample) {
-  used_.mark(kSensorEsc, sample.t_s);
+void InsNavigator::on(const EscSample& sample) {
+  inputs_.mark_used(kSensorEsc, sample.t_s);
 }
 
-void InsNavigator::on_wheels(const WheelSample& sample) {
-  nav::OdometryInput in = odometry_input(sample, config_.speed_scale, gear_, steering_rad_);
+void InsNavigator::on(const WheelSample& sample) {
+  nav::OdometryInput in = inputs_.odometry_input(sample);
   if (ekf_.initialized()) {
     const nav::Mat3 C_b_v = ekf_.C_b_v();
     in.yaw_rate_radps = (C_b_v * ekf_.omega_ib_b_radps()).z();
     in.specific_force_x_mps2 = (C_b_v * ekf_.f_ib_b_mps2()).x();
     in.pitch_rad = nav::euler_from_dcm(ekf_.state().nav.C_b_n).pitch_rad;
   }
-  const nav::OdometryOutput out = odometer_.update(in);
-  if (out.has(nav::OdometryFlag::kTimeNotIncreasing)) return;
-  odo_ = out;
-  have_odo_ = out.usable();
-  max_wheel_mps_ = 0.0;
-  for (double s : out.wheel_speed_mps)
-    max_wheel_mps_ = std::max(max_wheel_mps_, std::abs(s));
-  if (max_wheel_mps_ > 0.0) wheels_moving_at_s_ = sample.t_s;
-  if (have_odo_) distance_m_ += out.distance_m;
-  last_wheel_t_s_ = sample.t_s;
-  const bool slip = out.usable() && !out.trusted();
-  set_event(events_, kWheelSlip, slip);
-  if (!ekf_.initialized() || !have_odo_) return;
+  if (!inputs_.update_odometer(in)) return;
+  if (!ekf_.initialized() || !inputs_.have_odometry()) return;
+  const nav::OdometryOutput& out = inputs_.odometry();
   const nav::UpdateResult r = ekf_.update_odometer(out.speed_mps, out.trusted());
-  note(r, kOdometerRejected);
-  if (r.fused > 0) used_.mark(kSensorWheels, sample.t_s);
+  inputs_.note(r, kOdometerRejected);
+  if (r.fused > 0) inputs_.mark_used(kSensorWheels, sample.t_s);
 }
 
-void InsNavigator::on_gear(double t_s, nav::Gear gear) {
-  gear_ = gear;
-  used_.mark(kSensorGear, t_s);
-}
-
-void InsNavigator::on_steering(double t_s, double road_wheel_angle_rad) {
-  steering_rad_ = road_wheel_angle_rad;
-  used_.mark(kSensorSteering, t_s);
-}
-
-void InsNavigator::on_baro(double t_s, double pressure_pa) {
-  if (!config_.has_baro) return;
-  const double h = nav::isa_pressure_altitude_m(pressure_pa);
+void InsNavigator::on(const BaroSample& sample) {
+  if (!config_.common.has_baro) return;
+  const double h = nav::isa_pressure_altitude_m(sample.pressure_pa);
   if (!std::isfinite(h)) return;
   baro_height_m_ = h;
   if (!ekf_.initialized()) return;
   const nav::UpdateResult r = ekf_.update_baro(h);
-  note(r, kBaroRejected);
-  if (r.fused > 0) used_.mark(kSensorBaro, t_s);
+  inputs_.note(r, kBaroRejected);
+  if (r.fused > 0) inputs_.mark_used(kSensorBaro, sample.t_s);
 }
 
-void InsNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
+void InsNavigator::on(const MagSample& sample) {
   const nav::Euler e = nav::euler_from_dcm(ekf_.state().nav.C_b_n);
   const double roll =
       ekf_.initialized() ? e.roll_rad : nav::level_from_specific_force(ekf_.f_ib_b_mps2()).roll_rad;
   const double pitch =
       ekf_.initialized() ? e.pitch_rad : nav::level_from_specific_force(ekf_.f_ib_b_mps2()).pitch_rad;
-  mag_heading_rad_ =
-      nav::true_heading_rad(nav::magnetic_heading_rad(field_b, roll, pitch), config_.declination_rad);
-  if (!config_.heading_from_magnetometer || !ekf_.initialized()) return;
+  mag_heading_rad_ = nav::true_heading_rad(nav::magnetic_heading_rad(sample.field_b, roll, pitch),
+                                           config_.common.declination_rad);
+  if (!config_.common.heading_from_magnetometer() || !ekf_.initialized()) return;
   const nav::UpdateResult r = ekf_.update_mag_heading(*mag_heading_rad_);
-  note(r, kMagRejected);
-  if (r.fused > 0) used_.mark(kSensorMag, t_s);
+  inputs_.note(r, kMagRejected);
+  if (r.fused > 0) inputs_.mark_used(kSensorMag, sample.t_s);
 }
 
-void InsNavigator::on_gnss(const GnssSample& sample) {
+void InsNavigator::on(const GnssSample& sample) {
   AlignedFix fix{
       {sample.lat_rad, sample.lon_rad, sample.h_m.value_or(fix_ ? fix_->h_m : ekf_.state().nav.pos.h_m)},
       sample.v_eb_n_mps};
@@ -240,34 +220,15 @@ void InsNavigator::on_gnss(const GnssSample& sample) {
   outcome.add(ekf_.update_gnss_position(pos, nav::Vec3(sh, sh, sv)));
   if (fix.v_n_mps)
     outcome.add(ekf_.update_gnss_velocity(*fix.v_n_mps, nav::Vec3::Constant(sample.sigma_velocity_mps)));
-  set_event(events_, kGnssRejected, outcome.rejected);
-  if (outcome.used) {
-    used_.mark(kSensorGnss, sample.t_s);
-    last_gnss_t_s_ = sample.t_s;
-  }
-}
-
-void InsNavigator::on_timeouts(double, std::uint8_t timed_out) {
-  timed_out_ = timed_out;
+  inputs_.note_gnss(sample.t_s, outcome);
 }
 
 void InsNavigator::fill(double t_s, Solution& out) const {
-  out.t_s = t_s;
-  out.timed_out = timed_out_;
-  out.events = events_;
-  out.used = used_.recent(t_s);
-  out.speed_mps = have_odo_ ? odo_.speed_mps * (1.0 + ekf_.state().odo_scale_error) : 0.0;
-  out.distance_m = distance_m_ * (1.0 + ekf_.state().odo_scale_error);
+  inputs_.fill_status(t_s, out);
+  inputs_.fill_odometry(ekf_.state().odo_scale_error, out);
 
   const nav::Mat3 C_b_v = ekf_.C_b_v();
-  const nav::Vec3 rate_v = C_b_v * ekf_.omega_ib_b_radps();
-  const nav::Vec3 f_v = C_b_v * ekf_.f_ib_b_mps2();
-  out.rate_x_radps = rate_v.x();
-  out.rate_y_radps = rate_v.y();
-  out.rate_z_radps = rate_v.z();
-  out.accel_x_mps2 = f_v.x();
-  out.accel_y_mps2 = f_v.y();
-  out.accel_z_mps2 = f_v.z();
+  set_motion(out, C_b_v * ekf_.omega_ib_b_radps(), C_b_v * ekf_.f_ib_b_mps2());
   out.filter = FilterKind::kStrapdown;
   if (!ekf_.initialized()) {
     out.mode = NavMode::kInitialising;
@@ -302,7 +263,7 @@ void InsNavigator::fill(double t_s, Solution& out) const {
   out.sigma_roll_rad = std::sqrt(std::max(var_roll, 0.0));
   out.sigma_pitch_rad = std::sqrt(std::max(var_pitch, 0.0));
   out.sigma_heading_rad = s(kAtt + 2);
-  out.dead_reckoning_s = t_s - std::max(last_gnss_t_s_, start_t_s_);
+  out.dead_reckoning_s = inputs_.dead_reckoning_s(t_s, start_t_s_);
 
   out.odo_scale_error = x.odo_scale_error;
   out.mount_yaw_rad = x.mount_yaw_rad;
@@ -333,7 +294,8 @@ void InsNavigator::fill(double t_s, Solution& out) const {
   const std::uint32_t flags = ekf_.flags();
   out.imu_clipped = (flags & nav::flag_bit(nav::EkfFlag::kImuClipped)) != 0U;
   const bool fault = (flags & nav::kEkfNumericalFaults) != 0U;
-  const bool imu_ok = (timed_out_ & kSensorImu) == 0 && (flags & nav::flag_bit(nav::EkfFlag::kBadImu)) == 0U;
+  const bool imu_ok =
+      (inputs_.timed_out() & kSensorImu) == 0 && (flags & nav::flag_bit(nav::EkfFlag::kBadImu)) == 0U;
   out.valid = 0;
   if (imu_ok && !fault) {
     out.valid |= kAttitudeValid | kVelocityValid | kAltitudeValid;
@@ -343,15 +305,7 @@ void InsNavigator::fill(double t_s, Solution& out) const {
   if (s(kGyroBias + 2) < 0.5 * config_.ekf.initial.gyro_bias_radps) out.valid |= kCalibrationValid;
   if (std::max(s(kAtt), s(kAtt + 1)) < kAlignedTiltSigmaRad) out.valid |= kAlignmentConverged;
   if (fault) out.valid |= kNumericalFault;
-  if (fault || !imu_ok) {
-    out.mode = NavMode::kInvalid;
-  } else if (!moved_) {
-    out.mode = NavMode::kAligning;
-  } else if (t_s - last_gnss_t_s_ <= kUsedHoldS) {
-    out.mode = NavMode::kNavigating;
-  } else {
-    out.mode = NavMode::kDeadReckoning;
-  }
+  out.mode = inputs_.filter_mode(t_s, imu_ok && !fault, moved_);
 }
 
 }  // namespace navgw::gw

@@ -9,32 +9,32 @@
 namespace navgw::gw {
 namespace {
 
-constexpr double kWheelsAtRestS = 1.0;           // wheels silent this long before a standstill is declared
 constexpr double kGyroCalibratedRadps = 5.0e-4;  // yaw-rate bias known to 0.03 deg/s: calibration valid
 constexpr double kHeadingValidRad = 0.1;
 
 }  // namespace
 
 PlanarNavigator::PlanarNavigator(const PlanarNavigatorConfig& config)
-    : config_(config), ekf_(config.ekf), odometer_(config.odometry) {
-  if (config_.initial_position) {
-    height_m_ = config_.initial_position->h_m;
+    : config_(config), ekf_(config.ekf), inputs_(config.common.odometry) {
+  if (config_.common.initial_position) {
+    height_m_ = config_.common.initial_position->h_m;
     height_known_ = true;
     start_height_sigma_m_ = config_.initial_position_sigma_m;
   }
 }
 
-void PlanarNavigator::note(const nav::UpdateResult& r, std::uint8_t rejected_event) {
-  set_event(events_, rejected_event, r.rejected > 0);
+void PlanarNavigator::update(const Measurement& measurement) {
+  inputs_.dispatch(measurement, *this);
 }
 
 void PlanarNavigator::try_initialize(double t_s) {
   if (ekf_.initialized() || !have_yaw_rate_) return;
-  const std::optional<nav::Geodetic> position = config_.initial_position ? config_.initial_position : fix_;
+  const CommonNavigatorConfig& common = config_.common;
+  const std::optional<nav::Geodetic> position = common.initial_position ? common.initial_position : fix_;
   if (!position) return;
-  std::optional<double> heading = config_.initial_heading_rad;
-  double sigma_heading = config_.initial_heading_sigma_rad;
-  if (config_.heading_from_magnetometer && mag_heading_rad_) {
+  std::optional<double> heading = common.initial_heading_rad;
+  double sigma_heading = common.initial_heading_sigma_rad;
+  if (common.heading_from_magnetometer() && mag_heading_rad_) {
     heading = mag_heading_rad_;
     sigma_heading = config_.ekf.noise.heading_rad;
   } else if (!heading && course_rad_) {
@@ -49,26 +49,24 @@ void PlanarNavigator::try_initialize(double t_s) {
   init.state.pos = *position;
   init.state.heading_rad = *heading;
   // A stored calibration is the best start; its prior sigma stays, as tyres or load may have changed.
-  init.state.odo_scale_error = config_.calibration.odo_scale_error.value_or(0.0);
-  if (config_.calibration.gyro_bias_radps)
-    init.state.yaw_rate_bias_radps = (*config_.calibration.gyro_bias_radps)[2];
+  init.state.odo_scale_error = common.calibration.odo_scale_error.value_or(0.0);
+  if (common.calibration.gyro_bias_radps)
+    init.state.yaw_rate_bias_radps = (*common.calibration.gyro_bias_radps)[2];
   init.sigma_position_m =
-      config_.initial_position ? config_.initial_position_sigma_m : fix_sigma_horizontal_m_;
+      common.initial_position ? config_.initial_position_sigma_m : fix_sigma_horizontal_m_;
   init.sigma_heading_rad = sigma_heading;
   ekf_.initialize(init);
   ekf_.set_yaw_rate(yaw_rate_radps_);
-  ekf_.set_speed(have_odo_ ? odo_.speed_mps : 0.0);
+  ekf_.set_speed(inputs_.odometer_speed_mps());
   height_m_ = position->h_m;
   height_known_ = true;
-  start_height_sigma_m_ = config_.initial_position ? config_.initial_position_sigma_m : fix_sigma_vertical_m_;
+  start_height_sigma_m_ = common.initial_position ? config_.initial_position_sigma_m : fix_sigma_vertical_m_;
   if (baro_height_m_) baro_offset_m_ = *baro_height_m_ - height_m_;
   start_t_s_ = t_s;
 }
 
-void PlanarNavigator::on_imu(const nav::ImuSample&) {}
-
-void PlanarNavigator::on_esc(const EscSample& sample) {
-  used_.mark(kSensorEsc, sample.t_s);
+void PlanarNavigator::on(const EscSample& sample) {
+  inputs_.mark_used(kSensorEsc, sample.t_s);
   accel_x_mps2_ = sample.accel_x_mps2;
   accel_y_mps2_ = sample.accel_y_mps2;
   ekf_.predict(sample.t_s);
@@ -77,61 +75,40 @@ void PlanarNavigator::on_esc(const EscSample& sample) {
   ekf_.set_yaw_rate(sample.yaw_rate_radps);
   try_initialize(sample.t_s);
   if (!ekf_.initialized()) return;
-  stationary_ = have_odo_ && sample.t_s - wheels_moving_at_s_ > kWheelsAtRestS;
-  set_event(events_, kZaruActive, false);
+  stationary_ = inputs_.have_odometry() && inputs_.wheels_silent(sample.t_s);
+  inputs_.set_event(kZaruActive, false);
   if (stationary_) {
     (void)ekf_.update_zero_rate();
-    events_ |= kZaruActive;
+    inputs_.set_event(kZaruActive, true);
   }
 }
 
-void PlanarNavigator::on_wheels(const WheelSample& sample) {
-  nav::OdometryInput in = odometry_input(sample, config_.speed_scale, gear_, steering_rad_);
+void PlanarNavigator::on(const WheelSample& sample) {
+  nav::OdometryInput in = inputs_.odometry_input(sample);
   if (ekf_.initialized()) {
     in.yaw_rate_radps = ekf_.yaw_rate_radps();
   } else if (have_yaw_rate_) {
     in.yaw_rate_radps = yaw_rate_radps_;
   }
   in.specific_force_x_mps2 = accel_x_mps2_;
-  const nav::OdometryOutput out = odometer_.update(in);
-  if (out.has(nav::OdometryFlag::kTimeNotIncreasing)) return;
-  odo_ = out;
-  have_odo_ = out.usable();
-  double max_wheel_mps = 0.0;
-  for (double s : out.wheel_speed_mps)
-    max_wheel_mps = std::max(max_wheel_mps, std::abs(s));
-  if (max_wheel_mps > 0.0) {
-    wheels_moving_at_s_ = sample.t_s;
-    moved_ = moved_ || ekf_.initialized();
-  }
-  if (have_odo_) distance_m_ += out.distance_m;
-  last_wheel_t_s_ = sample.t_s;
-  const bool slip = out.usable() && !out.trusted();
-  set_event(events_, kWheelSlip, slip);
+  if (!inputs_.update_odometer(in)) return;
+  const nav::OdometryOutput& out = inputs_.odometry();
+  const double max_wheel_mps = inputs_.max_wheel_speed_mps();
+  if (max_wheel_mps > 0.0) moved_ = moved_ || ekf_.initialized();
   ekf_.predict(sample.t_s);
   // A slipping wheel's speed is not the vehicle's: hold the last trusted speed through the slip.
   if (out.trusted()) ekf_.set_speed(out.speed_mps);
   if (!ekf_.initialized() || !out.trusted()) return;
-  used_.mark(kSensorWheels, sample.t_s);
+  inputs_.mark_used(kSensorWheels, sample.t_s);
   if (out.yaw_rate_radps && max_wheel_mps > 0.0) {
     const nav::UpdateResult r = ekf_.update_odometry_yaw_rate(*out.yaw_rate_radps);
-    note(r, kOdometerRejected);
+    inputs_.note(r, kOdometerRejected);
   }
 }
 
-void PlanarNavigator::on_gear(double t_s, nav::Gear gear) {
-  gear_ = gear;
-  used_.mark(kSensorGear, t_s);
-}
-
-void PlanarNavigator::on_steering(double t_s, double road_wheel_angle_rad) {
-  steering_rad_ = road_wheel_angle_rad;
-  used_.mark(kSensorSteering, t_s);
-}
-
-void PlanarNavigator::on_baro(double t_s, double pressure_pa) {
-  if (!config_.has_baro) return;
-  const double h = nav::isa_pressure_altitude_m(pressure_pa);
+void PlanarNavigator::on(const BaroSample& sample) {
+  if (!config_.common.has_baro) return;
+  const double h = nav::isa_pressure_altitude_m(sample.pressure_pa);
   if (!std::isfinite(h)) return;
   baro_height_m_ = h;
   if (!ekf_.initialized()) return;
@@ -140,23 +117,23 @@ void PlanarNavigator::on_baro(double t_s, double pressure_pa) {
   // constant over a drive.
   height_m_ = h - *baro_offset_m_;
   ekf_.set_height(height_m_);
-  used_.mark(kSensorBaro, t_s);
+  inputs_.mark_used(kSensorBaro, sample.t_s);
 }
 
-void PlanarNavigator::on_mag(double t_s, const nav::Vec3& field_b) {
+void PlanarNavigator::on(const MagSample& sample) {
   // The planar filter has no roll and pitch: the heading is that of a level vehicle, whose error on a
   // road (tilt of a few degrees) is the tilt times the tangent of the dip, within the 3-sigma gate.
-  mag_heading_rad_ =
-      nav::true_heading_rad(nav::magnetic_heading_rad(field_b, 0.0, 0.0), config_.declination_rad);
-  try_initialize(t_s);
-  if (!config_.heading_from_magnetometer || !ekf_.initialized()) return;
-  ekf_.predict(t_s);
+  mag_heading_rad_ = nav::true_heading_rad(nav::magnetic_heading_rad(sample.field_b, 0.0, 0.0),
+                                           config_.common.declination_rad);
+  try_initialize(sample.t_s);
+  if (!config_.common.heading_from_magnetometer() || !ekf_.initialized()) return;
+  ekf_.predict(sample.t_s);
   const nav::UpdateResult r = ekf_.update_heading(*mag_heading_rad_);
-  note(r, kMagRejected);
-  if (r.fused > 0) used_.mark(kSensorMag, t_s);
+  inputs_.note(r, kMagRejected);
+  if (r.fused > 0) inputs_.mark_used(kSensorMag, sample.t_s);
 }
 
-void PlanarNavigator::on_gnss(const GnssSample& sample) {
+void PlanarNavigator::on(const GnssSample& sample) {
   fix_ = nav::Geodetic{sample.lat_rad, sample.lon_rad, sample.h_m.value_or(height_m_)};
   fix_sigma_horizontal_m_ = sample.sigma_horizontal_m;
   fix_sigma_vertical_m_ = sample.sigma_vertical_m;
@@ -171,7 +148,7 @@ void PlanarNavigator::on_gnss(const GnssSample& sample) {
   try_initialize(sample.t_s);
   if (!ekf_.initialized()) return;
   ekf_.predict(sample.t_s);
-  if (sample.h_m && !config_.has_baro) {
+  if (sample.h_m && !config_.common.has_baro) {
     height_m_ = *sample.h_m;
     gnss_height_ = true;
     ekf_.set_height(height_m_);
@@ -180,25 +157,13 @@ void PlanarNavigator::on_gnss(const GnssSample& sample) {
   outcome.add(ekf_.update_gnss_position(*fix_, sample.sigma_horizontal_m, sample.age_s));
   if (sample.v_eb_n_mps)
     outcome.add(ekf_.update_gnss_velocity(sample.v_eb_n_mps->head<2>(), sample.sigma_velocity_mps));
-  set_event(events_, kGnssRejected, outcome.rejected);
-  if (outcome.used) {
-    used_.mark(kSensorGnss, sample.t_s);
-    last_gnss_t_s_ = sample.t_s;
-  }
-}
-
-void PlanarNavigator::on_timeouts(double, std::uint8_t timed_out) {
-  timed_out_ = timed_out;
+  inputs_.note_gnss(sample.t_s, outcome);
 }
 
 void PlanarNavigator::fill(double t_s, Solution& out) const {
-  out.t_s = t_s;
-  out.timed_out = timed_out_;
-  out.events = events_;
-  out.used = used_.recent(t_s);
+  inputs_.fill_status(t_s, out);
   const nav::PlanarEkfState& x = ekf_.state();
-  out.speed_mps = have_odo_ ? odo_.speed_mps * (1.0 + x.odo_scale_error) : 0.0;
-  out.distance_m = distance_m_ * (1.0 + x.odo_scale_error);
+  inputs_.fill_odometry(x.odo_scale_error, out);
   out.rate_x_radps = out.rate_y_radps = 0.0;
   out.rate_z_radps = ekf_.initialized() ? ekf_.yaw_rate_radps() : yaw_rate_radps_;
   out.accel_x_mps2 = accel_x_mps2_.value_or(0.0);
@@ -227,7 +192,7 @@ void PlanarNavigator::fill(double t_s, Solution& out) const {
   out.sigma_down_m = gnss_height_ ? fix_sigma_vertical_m_ : start_height_sigma_m_;
   // Velocity: the odometer scale along the track, the heading across it.
   const nav::PlanarEkfMatrix& P = ekf_.covariance();
-  const double v = odo_.speed_mps;
+  const double v = inputs_.odometry().speed_mps;
   const double var_along = v * v * P(kOdoScale, kOdoScale);
   const double var_across = out.speed_mps * out.speed_mps * P(kHeading, kHeading);
   out.sigma_vn_mps = std::sqrt(var_along * c * c + var_across * sn * sn);
@@ -235,7 +200,7 @@ void PlanarNavigator::fill(double t_s, Solution& out) const {
   out.sigma_vd_mps = 0.0;
   out.sigma_roll_rad = out.sigma_pitch_rad = 0.0;
   out.sigma_heading_rad = s(kHeading);
-  out.dead_reckoning_s = t_s - std::max(last_gnss_t_s_, start_t_s_);
+  out.dead_reckoning_s = inputs_.dead_reckoning_s(t_s, start_t_s_);
   out.odo_scale_error = x.odo_scale_error;
   out.mount_yaw_rad = 0.0;
   out.baro_bias_m = baro_offset_m_.value_or(0.0);
@@ -262,7 +227,7 @@ void PlanarNavigator::fill(double t_s, Solution& out) const {
   out.imu_clipped = false;
   const std::uint32_t flags = ekf_.flags();
   const bool fault = (flags & nav::kPlanarEkfNumericalFaults) != 0U;
-  const bool rate_ok = (timed_out_ & kSensorEsc) == 0;
+  const bool rate_ok = (inputs_.timed_out() & kSensorEsc) == 0;
   // Roll and pitch are not estimated: the attitude stays invalid, the heading carries the information.
   out.valid = 0;
   if (rate_ok && !fault) {
@@ -273,15 +238,7 @@ void PlanarNavigator::fill(double t_s, Solution& out) const {
   }
   if (s(kYawRateBias) < kGyroCalibratedRadps) out.valid |= kCalibrationValid;
   if (fault) out.valid |= kNumericalFault;
-  if (fault || !rate_ok) {
-    out.mode = NavMode::kInvalid;
-  } else if (!moved_) {
-    out.mode = NavMode::kAligning;
-  } else if (t_s - last_gnss_t_s_ <= kUsedHoldS) {
-    out.mode = NavMode::kNavigating;
-  } else {
-    out.mode = NavMode::kDeadReckoning;
-  }
+  out.mode = inputs_.filter_mode(t_s, rate_ok && !fault, moved_);
 }
 
 }  // namespace navgw::gw

@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "navgw/nav/earth.hpp"
@@ -20,19 +22,16 @@ using nav::kDegToRad;
 class RecordingNavigator final : public Navigator {
  public:
   explicit RecordingNavigator(std::vector<std::string>& log) : log_(log) {}
-  void on_imu(const nav::ImuSample& s) override { add("imu", s.t_s); }
-  void on_esc(const EscSample& s) override { add("esc", s.t_s); }
-  void on_wheels(const WheelSample& s) override { add("wheels", s.t_s); }
-  void on_gear(double t_s, nav::Gear) override { add("gear", t_s); }
-  void on_steering(double t_s, double) override { add("steering", t_s); }
-  void on_baro(double t_s, double) override { add("baro", t_s); }
-  void on_mag(double t_s, const nav::Vec3&) override { add("mag", t_s); }
-  void on_gnss(const GnssSample& s) override { add("gnss", s.t_s); }
-  void on_timeouts(double t_s, std::uint8_t) override { add("timeouts", t_s); }
-  // A vehicle at 20 m/s north, level, at the time it is asked for.
+  void update(const Measurement& m) override {
+    static constexpr std::array<const char*, std::variant_size_v<Measurement>> kNames{
+        "imu", "esc", "wheels", "gear", "steering", "baro", "mag", "gnss", "timeouts"};
+    add(kNames[m.index()], measurement_time_s(m));
+  }
+  // A vehicle at 20 m/s north, level, at the time it is asked for; the publication time is the caller's.
   void fill(double t_s, Solution& out) const override {
+    const double published_t_s = out.t_s;
     out = Solution{};
-    out.t_s = t_s;
+    out.t_s = published_t_s;
     out.lat_rad = 48.0 * kDegToRad;
     out.vn_mps = 20.0;
     out.speed_mps = 20.0;
@@ -58,13 +57,13 @@ TEST(DelayAlignedNavigator, HandsInputsOverInMeasurementTimeOrderOnceTheHorizonH
   // WHEN the IMU arrives every 10 ms, wheels every 20 ms and the baro at 50 ms, stamped on arrival
   for (int k = 1; k <= 10; ++k) {
     const double t = 0.01 * k;
-    n.on_imu({t, nav::Vec3::Zero(), nav::Vec3::Zero()});
+    n.update(nav::ImuSample{t, nav::Vec3::Zero(), nav::Vec3::Zero()});
     if (k % 2 == 0) {
       WheelSample w;
       w.t_s = t;
-      n.on_wheels(w);
+      n.update(w);
     }
-    if (k == 5) n.on_baro(t, 95000.0);
+    if (k == 5) n.update(BaroSample{t, 95000.0});
   }
   // THEN by arrival 100 ms everything measured up to 40 ms went on, in measurement-time order: the wheel
   // speeds of -40..40 ms (arrived 20..100 ms) each after the IMU sample of its time, the baro measured at
@@ -75,9 +74,10 @@ TEST(DelayAlignedNavigator, HandsInputsOverInMeasurementTimeOrderOnceTheHorizonH
   EXPECT_EQ(n.queued(), 6U);  // the IMU samples of 50..100 ms
   // AND a solution asked for at 100 ms is the navigator's for 40 ms, 60 ms ahead: 1.2 m further north
   Solution s;
+  s.t_s = 1234.5;
   n.fill(0.1, s);
   EXPECT_EQ(log.back(), "fill@40");
-  EXPECT_DOUBLE_EQ(s.t_s, 0.1);
+  EXPECT_EQ(s.t_s, 1234.5);  // the publisher's time stamp is left as it is
   const double R_N = nav::radii_of_curvature(48.0 * kDegToRad).R_N_m;
   EXPECT_NEAR((s.lat_rad - 48.0 * kDegToRad) * R_N, 1.2, 1e-6);
   EXPECT_NEAR(s.distance_m, 1.2, 1e-12);

@@ -23,18 +23,9 @@ class ScriptedFilter final : public Navigator {
  public:
   ScriptedFilter(double usable_from_s, double usable_until_s, double resumes_s)
       : from_s_(usable_from_s), until_s_(usable_until_s), resumes_s_(resumes_s) {}
-  void on_imu(const nav::ImuSample&) override {}
-  void on_esc(const EscSample&) override {}
-  void on_wheels(const WheelSample&) override {}
-  void on_gear(double, nav::Gear) override {}
-  void on_steering(double, double) override {}
-  void on_baro(double, double) override {}
-  void on_mag(double, const nav::Vec3&) override {}
-  void on_gnss(const GnssSample&) override {}
-  void on_timeouts(double, std::uint8_t) override {}
+  void update(const Measurement&) override {}
   void fill(double t_s, Solution& out) const override {
     out = Solution{};
-    out.t_s = t_s;
     out.filter = FilterKind::kStrapdown;
     if (t_s < from_s_) {
       out.mode = NavMode::kInitialising;
@@ -63,7 +54,7 @@ DrNavigatorConfig dead_reckoning_config(bool with_start) {
   DrNavigatorConfig c;
   c.rate_source = RateSource::kImu;
   c.standstill_bias = false;
-  if (with_start) c.initial_position = kStart;
+  if (with_start) c.common.initial_position = kStart;
   return c;
 }
 
@@ -73,13 +64,13 @@ template <class F>
 void drive(FallbackNavigator& n, double t_end_s, F&& at) {
   for (int k = 1; k <= static_cast<int>(std::lround(t_end_s * 100.0)); ++k) {
     const double t = 0.01 * k;
-    n.on_imu({t, nav::Vec3::Zero(), nav::Vec3(0.0, 0.0, -nav::gravity_n(kStart).z())});
+    n.update(nav::ImuSample{t, nav::Vec3::Zero(), nav::Vec3(0.0, 0.0, -nav::gravity_n(kStart).z())});
     if (k % 2 == 0) {
       WheelSample w;
       w.t_s = t;
       w.speed = {kSpeedMps, kSpeedMps, kSpeedMps, kSpeedMps};
       w.valid = {true, true, true, true};
-      n.on_wheels(w);
+      n.update(w);
     }
     if (k % 100 == 0) {
       Solution s;

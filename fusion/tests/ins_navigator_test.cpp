@@ -1,24 +1,17 @@
-// InsNavigator on simulated samples (nav's VehicleSimulator): a parked start, then a drive with GNSS.
+// InsNavigator on simulated samples (sim's VehicleSimulator): a parked start, then a drive with GNSS. The
+// replays of CAN logs through the whole gateway path are tools/tests/replay_navigation_test.cpp.
 #include "navgw/fusion/ins_navigator.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
-#include "navgw/gateway/config.hpp"
 #include "navgw/nav/earth.hpp"
 #include "navgw/nav/rotation.hpp"
 #include "navgw/sim/sensor_sim.hpp"
 #include "navgw/sim/trajectory.hpp"
-#include "navgw/tools/replay.hpp"
-#include "shipped_config.hpp"
 
 namespace navgw::gw {
 namespace {
@@ -38,13 +31,14 @@ nav::TrajectorySpec drive() {
 
 // A simulator epoch's IMU sample and wheel speeds, as the pipeline hands them over.
 void feed_imu_and_wheels(Navigator& navigator, const nav::SimEpoch& e) {
-  if (e.has(nav::SimStream::kImu)) navigator.on_imu({e.t_s, e.imu.omega_ib_b_radps, e.imu.f_ib_b_mps2});
+  if (e.has(nav::SimStream::kImu))
+    navigator.update(nav::ImuSample{e.t_s, e.imu.omega_ib_b_radps, e.imu.f_ib_b_mps2});
   if (e.has(nav::SimStream::kWheels)) {
     WheelSample w;
     w.t_s = e.t_s;
     w.speed = e.wheels.speed_mps;
     w.valid = {true, true, true, true};
-    navigator.on_wheels(w);
+    navigator.update(w);
   }
 }
 
@@ -59,10 +53,10 @@ TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
   nav::VehicleSimulator sim(sampler, sc, 5);
 
   InsNavigatorConfig config;
-  config.odometry.geometry = spec.vehicle.geometry;
-  config.initial_heading_rad = spec.start.heading_rad + 0.01;
-  config.initial_heading_sigma_rad = 0.03;
-  config.has_baro = true;
+  config.common.odometry.geometry = spec.vehicle.geometry;
+  config.common.initial_heading_rad = spec.start.heading_rad + 0.01;
+  config.common.initial_heading_sigma_rad = 0.03;
+  config.common.has_baro = true;
   InsNavigator navigator(config);
 
   Solution before;
@@ -75,11 +69,11 @@ TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
   while (sim.next(e) == nav::SimStatus::kOk) {
     // WHEN the samples are fed in time order as the pipeline does
     feed_imu_and_wheels(navigator, e);
-    if (e.has(nav::SimStream::kBaro)) navigator.on_baro(e.t_s, e.baro.pressure_pa);
+    if (e.has(nav::SimStream::kBaro)) navigator.update(BaroSample{e.t_s, e.baro.pressure_pa});
     if (e.has(nav::SimStream::kGnss) && e.gnss.fix) {
       GnssSample g{e.t_s, e.gnss.pos.lat_rad, e.gnss.pos.lon_rad, e.gnss.pos.h_m, e.gnss.v_eb_n_mps};
       g.sigma_horizontal_m = 8.0;  // the simulated GNSS error is correlated over 30 s
-      navigator.on_gnss(g);
+      navigator.update(g);
     }
     if (e.has(nav::SimStream::kTruth)) truth = e.truth;
     if (std::abs(e.t_s - 25.0) < 1e-9) navigator.fill(e.t_s, at_rest);
@@ -170,8 +164,8 @@ Solution accelerating_with_late_gnss(double latency_s) {
   sc.period_ns[nav::stream_index(nav::SimStream::kGnss)] = 100'000'000;
   nav::VehicleSimulator sim(sampler, sc, 9);
   InsNavigatorConfig config;
-  config.odometry.geometry = spec.vehicle.geometry;
-  config.initial_heading_sigma_rad = 0.03;
+  config.common.odometry.geometry = spec.vehicle.geometry;
+  config.common.initial_heading_sigma_rad = 0.03;
   InsNavigator navigator(config);
   std::vector<GnssSample> pending;
   Solution out;
@@ -188,7 +182,7 @@ Solution accelerating_with_late_gnss(double latency_s) {
       GnssSample g = pending.front();
       pending.erase(pending.begin());
       g.t_s = e.t_s;
-      navigator.on_gnss(g);
+      navigator.update(g);
     }
     navigator.fill(e.t_s, out);
   }
@@ -219,10 +213,10 @@ TEST(InsNavigator, AStoredMountingYawTurnsTheImuAttitudeNotTheVehicleHeading) {
   nav::TrajectorySampler sampler(*built.trajectory);
   nav::VehicleSimulator sim(sampler, nav::default_simulator_config(nav::ImuGrade::kIndustrial), 5);
   InsNavigatorConfig config;
-  config.odometry.geometry = spec.vehicle.geometry;
-  config.initial_position = spec.start.pos;
-  config.initial_heading_rad = spec.start.heading_rad;
-  config.calibration.mount_yaw_rad = 2.0 * kDegToRad;
+  config.common.odometry.geometry = spec.vehicle.geometry;
+  config.common.initial_position = spec.start.pos;
+  config.common.initial_heading_rad = spec.start.heading_rad;
+  config.common.calibration.mount_yaw_rad = 2.0 * kDegToRad;
   InsNavigator navigator(config);
   // WHEN it starts at rest
   nav::SimEpoch e;
@@ -237,171 +231,6 @@ TEST(InsNavigator, AStoredMountingYawTurnsTheImuAttitudeNotTheVehicleHeading) {
   Solution s;
   navigator.fill(e.t_s, s);
   EXPECT_NEAR(nav::wrap_pi(s.heading_rad - spec.start.heading_rad), 0.0, 1e-3);
-}
-
-// The example configuration (gateway/config/vehicle_sensors.toml) switched to the Kalman filter with the
-// simulated GNSS receiver mapped, its relative paths made absolute, written next to the test's outputs.
-std::string ins_config() {
-  std::string text = test::shipped_config_text("vehicle_sensors.toml");
-  EXPECT_EQ(test::replace_all(text, "mode = \"auto\"", "mode = \"ins\""), 1U);
-  test::replace_all(text, "../../dbc/", std::string(NAVGW_SOURCE_DIR) + "/dbc/");
-  test::replace_all(text, "[output]", R"([inputs.gnss]
-bus = "vehicle"
-latitude = "GNSS_POSITION.GNSS_LATITUDE"
-longitude = "GNSS_POSITION.GNSS_LONGITUDE"
-altitude = "GNSS_ALTITUDE.GNSS_ALTITUDE"
-vel_n = "GNSS_VELOCITY.GNSS_VEL_N"
-vel_e = "GNSS_VELOCITY.GNSS_VEL_E"
-vel_d = "GNSS_VELOCITY.GNSS_VEL_D"
-fix = "GNSS_ALTITUDE.GNSS_FIX_TYPE"
-min_fix = 3
-
-[output])");
-  return test::write_test_config(text, "ins.toml");
-}
-
-// GIVEN two minutes of the simulated urban drive with GNSS (industrial IMU, seed 3), WHEN replayed with
-// navigation.mode = "ins", THEN the gateway runs the Kalman filter: it navigates with GNSS for most of the
-// drive and stays within a few metres of the truth.
-TEST(InsMode, ReplayOfASimulatedDriveWithGnssNavigatesOnTheFilter) {
-  const std::string dir = NAVGW_TEST_OUTPUT_DIR;
-  const std::string log = dir + "/ins_drive.log";
-  const std::string truth = dir + "/ins_truth.csv";
-  const std::string command = std::string("'") + NAVGW_BINARY +
-                              "' sim urban --duration 120 --gnss --seed 3 --dbc '" + NAVGW_SOURCE_DIR +
-                              "/dbc/vehicle_sensors.dbc' --out-log '" + log + "' --truth '" + truth +
-                              "' 2>/dev/null";
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
-  const Config config = load_config(ins_config());
-  EXPECT_EQ(config.navigation.mode, "ins");
-  ReplayOptions o;
-  o.log = log;
-  o.truth = truth;
-  o.out_dir = dir + "/ins_replay";
-  const ReplayResult r = run_replay(config, o);
-  ASSERT_TRUE(r.truth.has_value());
-  std::printf("INS replay: %s\n", describe(*r.truth).c_str());
-  EXPECT_GT(r.truth->compared, 9000U);
-  EXPECT_LT(r.truth->horizontal_m.rms, 5.0);
-  EXPECT_LT(r.truth->heading_deg.rms, 2.0);
-}
-
-// A scenario of six town blocks (stops, 90 degree turns, 50 km/h; parked facing east like the shipped
-// configuration's start) whose wheel-speed frames leave
-// `wheel_latency_ms` after the instant they describe; simulated into `log` and `truth`.
-void simulate_town_blocks(double wheel_latency_ms, const std::string& log, const std::string& truth) {
-  std::string scenario =
-      "name = \"town blocks\"\n[start]\nlat_deg = 48.137154\nlon_deg = 11.576124\n"
-      "h_m = 567\nheading_deg = 90\n[sensors]\ngrade = \"industrial\"\n"
-      "[sensors.latency_ms]\nwheels = " +
-      std::to_string(wheel_latency_ms) + "\n[[segment]]\ntype = \"stop\"\nduration_s = 30\n";
-  for (int i = 0; i < 6; ++i) {
-    scenario += std::string("[[segment]]\ntype = \"speed\"\nspeed_kmh = 50\naccel_mps2 = 2.0\n") +
-                "[[segment]]\ntype = \"straight\"\ndistance_m = 300\n[[segment]]\ntype = \"turn\"\n" +
-                "direction = \"" + (i % 2 == 0 ? "right" : "left") +
-                "\"\nradius_m = 30\nangle_deg = 90\ntransition_s = 1\n" +
-                "[[segment]]\ntype = \"straight\"\ndistance_m = 200\n[[segment]]\ntype = \"speed\"\n" +
-                "speed_mps = 0\naccel_mps2 = 2.0\n[[segment]]\ntype = \"stop\"\nduration_s = 10\n";
-  }
-  const std::string path = test::write_test_config(scenario, "town_blocks.toml");
-  const std::string command = std::string("'") + NAVGW_BINARY + "' sim --scenario '" + path +
-                              "' --gnss --seed 4 --dbc '" + NAVGW_SOURCE_DIR +
-                              "/dbc/vehicle_sensors.dbc' --out-log '" + log + "' --truth '" + truth +
-                              "' 2>/dev/null";
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
-}
-
-TruthComparisonReport replay_town_blocks(const std::string& log, const std::string& truth,
-                                         const std::string& wheel_delay, const std::string& name) {
-  // ins_config() with the wheels' latency and GNSS for the first 150 s
-  std::ifstream in(ins_config());
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  EXPECT_EQ(test::replace_all(text, "signed = false", "signed = false\n" + wheel_delay), 1U);
-  EXPECT_EQ(test::replace_all(text, "min_fix = 3", "min_fix = 3\nstop_after_s = 150"), 1U);
-  const std::string config_path = test::write_test_config(text, name + ".toml");
-  const std::string dir = NAVGW_TEST_OUTPUT_DIR;
-  ReplayOptions o;
-  o.log = log;
-  o.truth = truth;
-  o.out_dir = dir + "/" + name;
-  const ReplayResult r = run_replay(load_config(config_path), o);
-  EXPECT_TRUE(r.truth.has_value());
-  std::printf("%s: %s\n", name.c_str(), describe(*r.truth).c_str());
-  return *r.truth;
-}
-
-// GIVEN six town blocks whose wheel speeds reach the bus 80 ms after the instant they describe (a slow
-// ESC), GNSS for the first 150 s, WHEN replayed with inputs.wheels.delay_s = 0.08, THEN the filter fuses
-// each wheel speed with the IMU of its time and navigates exactly as on the same drive without latency,
-// where fusing on arrival pairs each speed with the IMU of 80 ms later and navigates differently.
-TEST(InsMode, WheelSpeedLatencyIsAlignedToImuTime) {
-  const std::string dir = NAVGW_TEST_OUTPUT_DIR;
-  simulate_town_blocks(80.0, dir + "/late_wheels.log", dir + "/late_wheels_truth.csv");
-  simulate_town_blocks(0.0, dir + "/prompt_wheels.log", dir + "/prompt_wheels_truth.csv");
-  const TruthComparisonReport aligned = replay_town_blocks(
-      dir + "/late_wheels.log", dir + "/late_wheels_truth.csv", "delay_s = 0.08", "aligned");
-  const TruthComparisonReport on_arrival =
-      replay_town_blocks(dir + "/late_wheels.log", dir + "/late_wheels_truth.csv", "", "on_arrival");
-  const TruthComparisonReport prompt =
-      replay_town_blocks(dir + "/prompt_wheels.log", dir + "/prompt_wheels_truth.csv", "", "prompt");
-  EXPECT_NEAR(aligned.horizontal_m.rms, prompt.horizontal_m.rms, 0.01 * prompt.horizontal_m.rms);
-  EXPECT_NEAR(aligned.horizontal_m.max_abs, prompt.horizontal_m.max_abs, 0.01 * prompt.horizontal_m.max_abs);
-  EXPECT_NEAR(aligned.heading_deg.rms, prompt.heading_deg.rms, 0.01 * prompt.heading_deg.rms);
-  // (the latency matters: on arrival the errors differ by several per cent, so the agreement above is the
-  // alignment's doing)
-  EXPECT_GT(std::abs(on_arrival.horizontal_m.rms - prompt.horizontal_m.rms), 0.05 * prompt.horizontal_m.rms);
-  // The output is for the present: the solutions span the drive as without the horizon.
-  EXPECT_NEAR(static_cast<double>(aligned.compared), static_cast<double>(prompt.compared), 20.0);
-}
-
-// GIVEN a truth file with a bad number on line 3, WHEN a replay compares with it (the truth loads beside
-// the replay), THEN the replay fails with the file, line and field.
-TEST(InsMode, ABadTruthFileFailsTheReplayWithItsLine) {
-  const std::string dir = NAVGW_TEST_OUTPUT_DIR;
-  const std::string truth = dir + "/bad_truth.csv";
-  std::ofstream(truth) << "t,lat_deg,lon_deg,h_m,vn,ve,vd,roll_deg,pitch_deg,yaw_deg\n"
-                       << "1700000000,48.1,11.5,567,0,0,0,0,0,90\n"
-                       << "1700000001,48.1,11.5,5x7,0,0,0,0,0,90\n";
-  const std::string log = dir + "/short_drive.log";
-  const std::string command = std::string("'") + NAVGW_BINARY + "' sim urban --duration 5 --dbc '" +
-                              NAVGW_SOURCE_DIR + "/dbc/vehicle_sensors.dbc' --out-log '" + log +
-                              "' 2>/dev/null";
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
-  ReplayOptions o;
-  o.log = log;
-  o.truth = truth;
-  o.out_dir = dir + "/bad_truth_replay";
-  try {
-    (void)run_replay(load_config(ins_config()), o);
-    ADD_FAILURE() << "replayed against a bad truth file";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("bad_truth.csv:3: field 4 (h_m): '5x7' is not a number"),
-              std::string::npos)
-        << e.what();
-  }
-}
-
-// GIVEN navigation.mode = "ins" with neither a six-axis IMU nor an ESC yaw rate (heading from odometry),
-// THEN the configuration is refused with the reason.
-TEST(InsMode, NeedsAnImuOrAnEscYawRate) {
-  std::string text = test::shipped_config_text("rav4.toml");
-  ASSERT_EQ(test::replace_all(text, "mode = \"dead_reckoning\"", "mode = \"ins\""), 1U);
-  ASSERT_EQ(test::replace_all(text, "heading = \"gyro\"", "heading = \"odometry\""), 1U);
-  const std::size_t esc = text.find("[inputs.esc]");
-  ASSERT_NE(esc, std::string::npos);
-  text.erase(esc, text.find("[output]") - esc);
-  const std::string probe = test::write_test_config(text, "ins_no_rate.toml");
-  try {
-    (void)load_config(probe);
-    ADD_FAILURE() << "accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(
-        std::string(e.what()).find("needs a six-axis [inputs.imu] (the strapdown filter) or an [inputs.esc]"),
-        std::string::npos)
-        << e.what();
-  }
 }
 
 }  // namespace

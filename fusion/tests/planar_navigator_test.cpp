@@ -1,26 +1,19 @@
-// PlanarNavigator (navigation.mode = "ins" with an ESC cluster): on simulated samples (nav's
-// VehicleSimulator: ESC grade yaw rate, wheels, GNSS), and on the real RAV4 segment with the car's own
-// yaw rate and 20 s of the phone's GNSS.
+// PlanarNavigator (navigation.mode = "ins" with an ESC cluster) on simulated samples (sim's
+// VehicleSimulator: ESC grade yaw rate, wheels, GNSS). Its replay of the real RAV4 segment is in
+// tools/tests/replay_navigation_test.cpp.
 #include "navgw/fusion/planar_navigator.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "navgw/fusion/dr_navigator.hpp"
-#include "navgw/gateway/config.hpp"
 #include "navgw/nav/earth.hpp"
 #include "navgw/nav/rotation.hpp"
 #include "navgw/sim/sensor_sim.hpp"
 #include "navgw/sim/trajectory.hpp"
-#include "navgw/tools/replay.hpp"
-#include "shipped_config.hpp"
 
 namespace navgw::gw {
 namespace {
@@ -66,20 +59,20 @@ TEST(PlanarNavigator, GnssCalibratesTheEscYawRateThenTheFilterDeadReckonsOnIt) {
   nav::VehicleSimulator sim(sampler, sc, 7);
 
   PlanarNavigatorConfig config;
-  config.odometry.geometry = spec.vehicle.geometry;
+  config.common.odometry.geometry = spec.vehicle.geometry;
   const nav::ImuSensorConfig esc = nav::imu_grade_config(nav::ImuGrade::kAutomotiveEsc);
   config.ekf.process = nav::planar_process_noise_from_imu(esc);
   config.ekf.initial = nav::planar_initial_sigma_from_imu(esc);
-  config.initial_position = spec.start.pos;
-  config.initial_heading_rad = spec.start.heading_rad + 0.02;
-  config.initial_heading_sigma_rad = 0.05;
+  config.common.initial_position = spec.start.pos;
+  config.common.initial_heading_rad = spec.start.heading_rad + 0.02;
+  config.common.initial_heading_sigma_rad = 0.05;
   config.initial_position_sigma_m = 1.0;
   PlanarNavigator navigator(config);
   DrNavigatorConfig dr_config;
-  dr_config.odometry.geometry = spec.vehicle.geometry;
+  dr_config.common.odometry.geometry = spec.vehicle.geometry;
   dr_config.rate_source = RateSource::kEsc;
-  dr_config.initial_position = spec.start.pos;
-  dr_config.initial_heading_rad = spec.start.heading_rad + 0.02;
+  dr_config.common.initial_position = spec.start.pos;
+  dr_config.common.initial_heading_rad = spec.start.heading_rad + 0.02;
   DeadReckoningNavigator dead_reckoner(dr_config);
 
   nav::SimEpoch e;
@@ -99,22 +92,22 @@ TEST(PlanarNavigator, GnssCalibratesTheEscYawRateThenTheFilterDeadReckonsOnIt) {
     const double t = e.t_s;  // the segment trajectory's time starts at 0
     if (e.has(nav::SimStream::kEsc)) {
       const EscSample rate{e.t_s, e.esc.omega_ib_b_radps.z(), {}, {}};
-      navigator.on_esc(rate);
-      dead_reckoner.on_esc(rate);
+      navigator.update(rate);
+      dead_reckoner.update(rate);
     }
     if (e.has(nav::SimStream::kWheels)) {
       WheelSample w;
       w.t_s = e.t_s;
       w.speed = e.wheels.speed_mps;
       w.valid = {true, true, true, true};
-      navigator.on_wheels(w);
-      dead_reckoner.on_wheels(w);
+      navigator.update(w);
+      dead_reckoner.update(w);
     }
     if (e.has(nav::SimStream::kGnss) && e.gnss.fix && t < kGnssOffS) {
       GnssSample g{e.t_s, e.gnss.pos.lat_rad, e.gnss.pos.lon_rad, e.gnss.pos.h_m, e.gnss.v_eb_n_mps};
       g.sigma_horizontal_m = 4.0;  // the simulated GNSS error is correlated over 30 s
       g.sigma_velocity_mps = 0.1;
-      navigator.on_gnss(g);
+      navigator.update(g);
     }
     if (e.has(nav::SimStream::kImu)) last_imu = e.imu;
     if (e.has(nav::SimStream::kTruth)) {
@@ -175,38 +168,6 @@ TEST(PlanarNavigator, GnssCalibratesTheEscYawRateThenTheFilterDeadReckonsOnIt) {
   EXPECT_GT(distance_unaided_m, 1000.0);
   EXPECT_LT(max_error_unaided_m, 0.75 * max_error_dr_m);
   EXPECT_LT(max_error_unaided_m, 0.03 * distance_unaided_m);
-}
-
-// The RAV4 example (gateway/config/rav4_ins.toml) with its relative paths made absolute.
-std::string rav4_config(const std::string& shared_data) {
-  std::string text = test::shipped_config_text("rav4_ins.toml");
-  test::replace_all(text, "../../../shared/data", shared_data);
-  test::replace_all(text, "../../dbc/", std::string(NAVGW_SOURCE_DIR) + "/dbc/");
-  return test::write_test_config(text, "rav4_ins.toml");
-}
-
-// GIVEN the real RAV4 segment with the car's wheel speeds and ESC yaw rate (offset ~0.4 deg/s) and the
-// phone's GNSS as CAN frames (docs/examples/rav4_phone_imu.sh), GNSS used for the first 20 s only,
-// WHEN replayed with the planar filter, THEN the final horizontal error is below the fusion issue's goal
-// of 0.3 % of the 1.01 km (measured 0.193 %, docs/accuracy.md; dead reckoning without GNSS: 7.3 %).
-TEST(PlanarNavigator, Rav4SegmentWithTwentySecondsOfGnssEndsWithinPointThreePercent) {
-  const std::string shared = NAVGW_SHARED_DATA;
-  const std::filesystem::path build = std::filesystem::path(NAVGW_BINARY).parent_path().parent_path();
-  const std::string script = std::string(NAVGW_SOURCE_DIR) + "/docs/examples/rav4_phone_imu.sh";
-  const std::string command =
-      "NAVGW_SHARED_DATA='" + shared + "' '" + script + "' '" + build.string() + "' >/dev/null";
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
-  const Config config = load_config(rav4_config(shared));
-  ReplayOptions o;
-  o.log = build / "examples/rav4_phone/can_phone.log";
-  o.truth = shared + "/comma2k19_rav4/truth.csv";
-  o.out_dir = std::string(NAVGW_TEST_OUTPUT_DIR) + "/rav4_ins";
-  const ReplayResult r = run_replay(config, o);
-  ASSERT_TRUE(r.truth.has_value());
-  std::printf("RAV4 planar filter: %s\n", describe(*r.truth).c_str());
-  EXPECT_GT(r.truth->compared, 5900U);
-  EXPECT_GT(r.truth->truth_distance_m, 1000.0);
-  EXPECT_LT(r.truth->horizontal_m.last, 0.003 * r.truth->truth_distance_m);
 }
 
 }  // namespace

@@ -17,11 +17,40 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 // factor and cross-coupling errors (nav-notes: 10-20x).
 constexpr double kBiasInflation = 10.0;
 
+// The part every navigator shares: odometer, start, heading and height sources, stored calibration.
+CommonNavigatorConfig common_config_from(const Config& c) {
+  CommonNavigatorConfig n;
+  n.odometry = odometer_from(c);
+  if (c.init.source != InitSource::kGnss) {
+    n.initial_position =
+        nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
+  }
+  if (c.init.heading_configured) n.initial_heading_rad = c.init.heading_deg * kDeg;
+  n.initial_heading_sigma_rad = c.init.heading_sigma_deg * kDeg;
+  switch (c.navigation.heading) {
+    case HeadingSourceConfig::kGyro:
+      n.heading = nav::HeadingSource::kGyro;
+      break;
+    case HeadingSourceConfig::kOdometry:
+      n.heading = nav::HeadingSource::kDifferentialOdometry;
+      break;
+    case HeadingSourceConfig::kMagnetometer:
+      n.heading = nav::HeadingSource::kMagnetometer;
+      break;
+    case HeadingSourceConfig::kGyroMagnetometer:
+      n.heading = nav::HeadingSource::kGyroSmoothedMagnetic;
+      break;
+  }
+  n.has_magnetometer = c.mag.has_value();
+  if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
+  n.has_baro = c.baro.has_value();
+  n.calibration = c.init.calibration;
+  return n;
+}
+
 InsNavigatorConfig ins_config_from(const Config& c) {
   InsNavigatorConfig n;
-  const OdometerFromConfig odometer = odometer_from(c);
-  n.odometry = odometer.odometry;
-  n.speed_scale = odometer.speed_scale;
+  n.common = common_config_from(c);
   // config.cpp accepts only the grade names parse_imu_grade knows.
   const nav::ImuSensorConfig imu = nav::imu_grade_config(*nav::parse_imu_grade(c.navigation.imu_grade));
   n.ekf.process = nav::process_noise_from_imu(imu, kBiasInflation);
@@ -31,49 +60,24 @@ InsNavigatorConfig ins_config_from(const Config& c) {
   n.ekf.max_horizontal_sigma_m = c.navigation.max_position_sigma_m;
   n.ekf.imu_range.gyro_radps = c.imu->gyro_range * si_scale(c.imu->gyro_unit);
   n.ekf.imu_range.accel_mps2 = c.imu->accel_range * si_scale(c.imu->accel_unit);
-  if (c.init.source != InitSource::kGnss) {
-    n.initial_position =
-        nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
-  }
-  n.initial_heading_rad = c.init.heading_deg * kDeg;
-  n.initial_heading_sigma_rad = c.init.heading_sigma_deg * kDeg;
-  n.heading_from_magnetometer = c.mag && (c.navigation.heading == HeadingSourceConfig::kMagnetometer ||
-                                          c.navigation.heading == HeadingSourceConfig::kGyroMagnetometer);
-  if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
-  n.has_baro = c.baro.has_value();
-  n.calibration = c.init.calibration;
   return n;
 }
 
 PlanarNavigatorConfig planar_config_from(const Config& c) {
   PlanarNavigatorConfig n;
-  const OdometerFromConfig odometer = odometer_from(c);
-  n.odometry = odometer.odometry;
-  n.speed_scale = odometer.speed_scale;
+  n.common = common_config_from(c);
   n.ekf.max_horizontal_sigma_m = c.navigation.max_position_sigma_m;
   // config.cpp accepts only the grade names parse_imu_grade knows.
   const nav::ImuSensorConfig imu = nav::imu_grade_config(*nav::parse_imu_grade(c.navigation.imu_grade));
   n.ekf.process = nav::planar_process_noise_from_imu(imu);
   n.ekf.initial = nav::planar_initial_sigma_from_imu(imu);
-  if (c.init.source != InitSource::kGnss) {
-    n.initial_position =
-        nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
-  }
-  if (c.init.heading_configured) n.initial_heading_rad = c.init.heading_deg * kDeg;
-  n.initial_heading_sigma_rad = c.init.heading_sigma_deg * kDeg;
-  n.heading_from_magnetometer = c.mag && (c.navigation.heading == HeadingSourceConfig::kMagnetometer ||
-                                          c.navigation.heading == HeadingSourceConfig::kGyroMagnetometer);
-  if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
-  n.has_baro = c.baro.has_value();
-  n.calibration = c.init.calibration;
   return n;
 }
 
 }  // namespace
 
-OdometerFromConfig odometer_from(const Config& c) {
-  OdometerFromConfig out;
-  nav::OdometryConfig& o = out.odometry;
+nav::OdometryConfig odometer_from(const Config& c) {
+  nav::OdometryConfig o;
   o.geometry = {c.vehicle.wheelbase_m, c.vehicle.track_front_m, c.vehicle.track_rear_m};
   for (std::size_t i = 0; i < 4; ++i)
     o.wheels[i] = {c.vehicle.wheel_radius_m > 0 ? c.vehicle.wheel_radius_m : 0.31, c.vehicle.wheel_scale[i]};
@@ -90,66 +94,41 @@ OdometerFromConfig odometer_from(const Config& c) {
       o.ticks.width_bits = w.counter_bits;
       o.ticks.ticks_per_revolution = w.ticks_per_revolution;
       o.sign = nav::SpeedSign::kMagnitudeWithGear;
-    } else {
-      switch (w.unit) {
-        case SpeedUnit::kKmh:
-          out.speed_scale = 1.0 / 3.6;
-          break;
-        case SpeedUnit::kMps:
-          out.speed_scale = 1.0;
-          break;
-        case SpeedUnit::kMph:
-          out.speed_scale = 0.44704;
-          break;
-        case SpeedUnit::kRpm:
-          out.speed_scale = 2.0 * std::numbers::pi / 60.0;
-          o.input = nav::WheelInputKind::kAngularSpeedRadps;
-          break;
-        case SpeedUnit::kRadps:
-          o.input = nav::WheelInputKind::kAngularSpeedRadps;
-          break;
-      }
+    } else if (w.unit == SpeedUnit::kRpm || w.unit == SpeedUnit::kRadps) {
+      o.input = nav::WheelInputKind::kAngularSpeedRadps;
     }
   }
-  return out;
+  return o;
+}
+
+double wheel_speed_si_scale(const WheelsConfig& w) noexcept {
+  if (w.kind == WheelInput::kTicks) return 1.0;
+  switch (w.unit) {
+    case SpeedUnit::kKmh:
+      return 1.0 / 3.6;
+    case SpeedUnit::kMph:
+      return 0.44704;
+    case SpeedUnit::kRpm:
+      return 2.0 * std::numbers::pi / 60.0;
+    case SpeedUnit::kMps:
+    case SpeedUnit::kRadps:
+      break;
+  }
+  return 1.0;
 }
 
 DrNavigatorConfig dr_config_from(const Config& c) {
   DrNavigatorConfig d;
-  const OdometerFromConfig odometer = odometer_from(c);
-  d.odometry = odometer.odometry;
-  d.speed_scale = odometer.speed_scale;
+  d.common = common_config_from(c);
   d.rate_source = c.imu ? RateSource::kImu : c.esc ? RateSource::kEsc : RateSource::kNone;
-  switch (c.navigation.heading) {
-    case HeadingSourceConfig::kGyro:
-      d.heading = nav::HeadingSource::kGyro;
-      break;
-    case HeadingSourceConfig::kOdometry:
-      d.heading = nav::HeadingSource::kDifferentialOdometry;
-      break;
-    case HeadingSourceConfig::kMagnetometer:
-      d.heading = nav::HeadingSource::kMagnetometer;
-      break;
-    case HeadingSourceConfig::kGyroMagnetometer:
-      d.heading = nav::HeadingSource::kGyroSmoothedMagnetic;
-      break;
-  }
   d.standstill_bias = c.navigation.standstill_bias;
   d.odometry_bias = c.navigation.odometry_bias;
   d.max_position_sigma_m = c.navigation.max_position_sigma_m;
   if (c.baro) {
-    d.has_baro = true;
     d.baro_height_change_only = c.baro->mode == BaroModeConfig::kHeightChange;
     d.baro_standard = c.baro->mode == BaroModeConfig::kStandard;
     if (c.baro->mode == BaroModeConfig::kQnh) d.baro_qnh_pa = c.baro->qnh_hpa * 100.0;
   }
-  if (c.mag) d.declination_rad = c.mag->declination_deg * kDeg;
-  if (c.init.source != InitSource::kGnss) {
-    d.initial_position =
-        nav::Geodetic{c.init.latitude_deg * kDeg, c.init.longitude_deg * kDeg, c.init.height_m};
-  }
-  d.initial_heading_rad = c.init.heading_deg * kDeg;
-  d.initial_heading_sigma_rad = c.init.heading_sigma_deg * kDeg;
   return d;
 }
 

@@ -125,6 +125,7 @@ struct Pipeline::Impl {
   nav::Mat3 C_b_v = nav::Mat3::Identity();
   nav::Mat3 soft_iron = nav::Mat3::Identity();
   nav::Vec3 hard_iron = nav::Vec3::Zero();
+  double wheel_speed_scale = 1.0;  // the wheel signal's unit to SI
   std::vector<std::int64_t> gear_reverse, gear_park, gear_neutral;
   std::optional<double> first_gnss_t_s;  // for inputs.gnss.stop_after_s
 
@@ -329,6 +330,7 @@ Pipeline::Pipeline(const Config& config) : impl_(std::make_unique<Impl>()) {
   const std::array<double, 3>& m = config.vehicle.imu_mounting_deg;
   im.C_b_v = nav::ImuMounting::from_euler({m[0] * kDeg, m[1] * kDeg, m[2] * kDeg}, nav::Vec3::Zero()).C_b_v;
   im.navigator = with_delay_alignment(make_navigator(config), config);
+  if (config.wheels) im.wheel_speed_scale = wheel_speed_si_scale(*config.wheels);
 
   can::DbcParseResult out_dbc = can::load_dbc(config.output.dbc);
   if (!out_dbc.ok()) {
@@ -412,7 +414,7 @@ void Pipeline::report_timeouts(std::int64_t now_ns) {
   for (const Impl::Binding& b : im.bindings)
     if (im.buses[b.bus].monitor.message(b.timing).state == can::MessageState::kTimedOut)
       timed_out |= b.sensors;
-  im.navigator->on_timeouts(static_cast<double>(now_ns - epoch_ns_) * 1e-9, timed_out);
+  im.navigator->update(SensorTimeouts{static_cast<double>(now_ns - epoch_ns_) * 1e-9, timed_out});
 }
 
 void Pipeline::emit_outputs(std::int64_t now_ns, const OutputSink& sink) {
@@ -548,11 +550,11 @@ void Pipeline::process(std::size_t bus_index, const can::TimedFrame& tf) {
         w.t_s = t_s;
         for (std::size_t i = 0; i < 4; ++i) {
           w.valid[i] = g.present[i];
-          w.speed[i] = g.value[i];
+          w.speed[i] = g.value[i] * im.wheel_speed_scale;
           w.ticks[i] = static_cast<std::uint32_t>(g.raw[i]);
           if (g.present[4 + i]) w.backwards[i] = label_means_backwards(g.label[4 + i]);
         }
-        n.on_wheels(w);
+        n.update(w);
         break;
       }
       case GroupKind::kImu: {
@@ -562,7 +564,7 @@ void Pipeline::process(std::size_t bus_index, const can::TimedFrame& tf) {
         s.t_s = t_s;
         s.omega_ib_b_radps = im.C_b_v * nav::Vec3(g.value[0] * rs, g.value[1] * rs, g.value[2] * rs);
         s.f_ib_b_mps2 = im.C_b_v * nav::Vec3(g.value[3] * as, g.value[4] * as, g.value[5] * as);
-        n.on_imu(s);
+        n.update(s);
         break;
       }
       case GroupKind::kEsc: {
@@ -571,33 +573,33 @@ void Pipeline::process(std::size_t bus_index, const can::TimedFrame& tf) {
         e.yaw_rate_radps = g.value[0] * si_scale(c.esc->yaw_rate_unit);
         if (g.present[1]) e.accel_x_mps2 = g.value[1] * si_scale(c.esc->accel_unit);
         if (g.present[2]) e.accel_y_mps2 = g.value[2] * si_scale(c.esc->accel_unit);
-        n.on_esc(e);
+        n.update(e);
         break;
       }
       case GroupKind::kBaro: {
         const double scale = c.baro->unit == PressureUnit::kHpa   ? 100.0
                              : c.baro->unit == PressureUnit::kKpa ? 1000.0
                                                                   : 1.0;
-        n.on_baro(t_s, g.value[0] * scale);
+        n.update(BaroSample{t_s, g.value[0] * scale});
         break;
       }
       case GroupKind::kMag:
-        n.on_mag(t_s,
-                 im.C_b_v * (im.soft_iron * (nav::Vec3(g.value[0], g.value[1], g.value[2]) - im.hard_iron)));
+        n.update(MagSample{
+            t_s, im.C_b_v * (im.soft_iron * (nav::Vec3(g.value[0], g.value[1], g.value[2]) - im.hard_iron))});
         break;
       case GroupKind::kGear: {
         const std::int64_t raw = g.raw[0];
         const auto in = [&](const std::vector<std::int64_t>& set) {
           return std::find(set.begin(), set.end(), raw) != set.end();
         };
-        n.on_gear(t_s, in(im.gear_reverse)   ? nav::Gear::kReverse
-                       : in(im.gear_park)    ? nav::Gear::kPark
-                       : in(im.gear_neutral) ? nav::Gear::kNeutral
-                                             : nav::Gear::kDrive);
+        n.update(GearSample{t_s, in(im.gear_reverse)   ? nav::Gear::kReverse
+                                 : in(im.gear_park)    ? nav::Gear::kPark
+                                 : in(im.gear_neutral) ? nav::Gear::kNeutral
+                                                       : nav::Gear::kDrive});
         break;
       }
       case GroupKind::kSteering:
-        n.on_steering(t_s, g.value[0] * kDeg / c.steering->ratio);
+        n.update(SteeringSample{t_s, g.value[0] * kDeg / c.steering->ratio});
         break;
       case GroupKind::kGnss: {
         if (g.present[6] && g.value[6] < c.gnss->min_fix) break;
@@ -613,7 +615,7 @@ void Pipeline::process(std::size_t bus_index, const can::TimedFrame& tf) {
         s.lon_rad = g.value[1] * kDeg;
         if (g.present[2]) s.h_m = g.value[2];
         if (g.present[3]) s.v_eb_n_mps = nav::Vec3(g.value[3], g.value[4], g.value[5]);
-        n.on_gnss(s);
+        n.update(s);
         break;
       }
     }

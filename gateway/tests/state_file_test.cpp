@@ -110,13 +110,13 @@ TEST(StateFile, ACalibrationValueOutsideItsBoundIsIgnoredWithAWarningTheRestIsUs
 TEST(StateFile, TheFilterStartsFromTheStoredCalibration) {
   // GIVEN a planar navigator configured with a stored calibration
   PlanarNavigatorConfig config;
-  config.initial_position = nav::Geodetic{37.72 * kDeg, -122.47 * kDeg, 31.6};
-  config.initial_heading_rad = 2.0 * kDeg;
-  config.calibration.odo_scale_error = 0.0121;
-  config.calibration.gyro_bias_radps = std::array<double, 3>{0.0, 0.0, 0.40 * kDeg};
+  config.common.initial_position = nav::Geodetic{37.72 * kDeg, -122.47 * kDeg, 31.6};
+  config.common.initial_heading_rad = 2.0 * kDeg;
+  config.common.calibration.odo_scale_error = 0.0121;
+  config.common.calibration.gyro_bias_radps = std::array<double, 3>{0.0, 0.0, 0.40 * kDeg};
   PlanarNavigator navigator(config);
   // WHEN its first yaw rate starts the filter
-  navigator.on_esc({100.0, 0.40 * kDeg, {}, {}});
+  navigator.update(EscSample{100.0, 0.40 * kDeg, {}, {}});
   Solution s;
   navigator.fill(100.0, s);
   // THEN the published calibration is the stored one before any aiding

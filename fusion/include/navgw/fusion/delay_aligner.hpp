@@ -26,6 +26,9 @@ struct InputDelays {
          magnetometer_s = 0.0;
   // H: the largest of them.
   [[nodiscard]] double horizon_s() const noexcept;
+  // The latency of a measurement's sensor (0 for GNSS, whose latency the navigators compensate, and for
+  // the timeouts, which describe the moment they are reported).
+  [[nodiscard]] double of(const Measurement& measurement) const noexcept;
 };
 
 // Moves a solution dt_s forward in time: position with its NED velocity (Groves (2013) eq. 2.111), velocity
@@ -38,15 +41,7 @@ class DelayAlignedNavigator final : public Navigator {
  public:
   DelayAlignedNavigator(std::unique_ptr<Navigator> inner, const InputDelays& delays);
 
-  void on_imu(const nav::ImuSample& sample) override;
-  void on_esc(const EscSample& sample) override;
-  void on_wheels(const WheelSample& sample) override;
-  void on_gear(double t_s, nav::Gear gear) override;
-  void on_steering(double t_s, double road_wheel_angle_rad) override;
-  void on_baro(double t_s, double pressure_pa) override;
-  void on_mag(double t_s, const nav::Vec3& field_b) override;
-  void on_gnss(const GnssSample& sample) override;
-  void on_timeouts(double t_s, std::uint8_t timed_out) override;
+  void update(const Measurement& measurement) override;
   // The inner navigator's solution for t_s - H, extrapolated by H.
   void fill(double t_s, Solution& out) const override;
 
@@ -55,37 +50,11 @@ class DelayAlignedNavigator final : public Navigator {
   [[nodiscard]] std::size_t queued() const noexcept { return heap_.size(); }
 
  private:
-  struct Gear {
-    double t_s;
-    nav::Gear gear;
-  };
-  struct Steering {
-    double t_s;
-    double angle_rad;
-  };
-  struct Baro {
-    double t_s;
-    double pressure_pa;
-  };
-  struct Mag {
-    double t_s;
-    nav::Vec3 field_b;
-  };
-  struct Timeouts {
-    double t_s;
-    std::uint8_t timed_out;
-  };
-  using Input =
-      std::variant<nav::ImuSample, EscSample, WheelSample, Gear, Steering, Baro, Mag, GnssSample, Timeouts>;
   struct Queued {
     double t_s;           // measurement time
     std::uint64_t order;  // arrival order: equal times leave in it
-    Input input;
+    Measurement measurement;
   };
-
-  // Queues an input of measurement time t_s that arrived at arrival_s, then releases what is due.
-  void queue(double t_s, double arrival_s, Input input);
-  void dispatch(const Input& input);
 
   std::unique_ptr<Navigator> inner_;
   InputDelays delays_;

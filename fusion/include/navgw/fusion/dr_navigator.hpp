@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "navgw/fusion/navigator.hpp"
+#include "navgw/fusion/vehicle_inputs.hpp"
 #include "navgw/nav/alignment.hpp"
 #include "navgw/nav/baro.hpp"
 #include "navgw/nav/dead_reckoning.hpp"
@@ -25,50 +26,44 @@ namespace navgw::gw {
 enum class RateSource : std::uint8_t { kNone, kImu, kEsc };
 
 struct DrNavigatorConfig {
-  nav::OdometryConfig odometry;
-  double speed_scale = 1.0;  // converts the wheel signal unit to the odometer's input unit
-  nav::HeadingSource heading = nav::HeadingSource::kGyro;
+  // The start (nullopt position: wait for the first GNSS fix; nullopt heading: north, or the fix's course),
+  // the heading source, the barometer. The stored calibration is the filters' only.
+  CommonNavigatorConfig common;
   RateSource rate_source = RateSource::kNone;
   bool standstill_bias = true;
   bool odometry_bias = false;
-  bool has_baro = false;
   bool baro_height_change_only = false;
   std::optional<double> baro_qnh_pa;  // QNH mode
   bool baro_standard = false;
-  double declination_rad = 0.0;
-  // Initial pose; nullopt: wait for the first GNSS fix.
-  std::optional<nav::Geodetic> initial_position;
-  double initial_heading_rad = 0.0;
   // Accuracy model.
-  double initial_heading_sigma_rad = 0.035;  // 2 deg, the default of [init] heading_sigma_deg
-  double gyro_bias_sigma_radps = 1.7e-3;     // 0.1 deg/s before any calibration
-  double gyro_arw_radps_per_rthz = 1.0e-3;   // yaw-rate noise density (ESC class)
-  double odometer_scale_sigma = 0.01;        // 1 % tyre radius uncertainty
-  double max_position_sigma_m = 50.0;        // position invalid beyond this
-  double standstill_min_s = 1.0;             // rest needed before a bias estimate is taken
+  double gyro_bias_sigma_radps = 1.7e-3;    // 0.1 deg/s before any calibration
+  double gyro_arw_radps_per_rthz = 1.0e-3;  // yaw-rate noise density (ESC class)
+  double odometer_scale_sigma = 0.01;       // 1 % tyre radius uncertainty
+  double max_position_sigma_m = 50.0;       // position invalid beyond this
+  double standstill_min_s = 1.0;            // rest needed before a bias estimate is taken
 };
 
 class DeadReckoningNavigator final : public Navigator {
  public:
   explicit DeadReckoningNavigator(const DrNavigatorConfig& config);
 
-  void on_imu(const nav::ImuSample& sample) override;
-  void on_esc(const EscSample& sample) override;
-  void on_wheels(const WheelSample& sample) override;
-  void on_gear(double t_s, nav::Gear gear) override;
-  void on_steering(double t_s, double road_wheel_angle_rad) override;
-  void on_baro(double t_s, double pressure_pa) override;
-  void on_mag(double t_s, const nav::Vec3& field_b) override;
-  void on_gnss(const GnssSample& sample) override;
-  void on_timeouts(double t_s, std::uint8_t timed_out) override;
+  void update(const Measurement& measurement) override;
   void fill(double t_s, Solution& out) const override;
 
-  // Restarts dead reckoning at another navigator's solution (position, heading, and their 1-sigma
-  // accuracies as the start of the error budget), as of its time: FallbackNavigator's hand-over from an
-  // invalid filter. The distance restarts at 0.
-  void continue_from(const Solution& s);
+  // Restarts dead reckoning at t_s from another navigator's solution for that time (position, heading,
+  // and their 1-sigma accuracies as the start of the error budget): FallbackNavigator's hand-over from an
+  // unusable filter. The distance restarts at 0.
+  void continue_from(double t_s, const Solution& s);
 
  private:
+  friend class VehicleInputs;  // dispatch() hands the samples to on()
+  void on(const nav::ImuSample& sample);
+  void on(const EscSample& sample);
+  void on(const WheelSample& sample);
+  void on(const BaroSample& sample);
+  void on(const MagSample& sample);
+  void on(const GnssSample& sample);
+
   void start(double t_s, const nav::Geodetic& position, double heading_rad);
   void rate_sample(double t_s, const nav::Vec3& omega_radps, bool full_triad);
   void step_dr(double t_s, const std::optional<nav::Vec3>& omega_nb, std::optional<double> yaw_rate);
@@ -77,12 +72,7 @@ class DeadReckoningNavigator final : public Navigator {
   [[nodiscard]] double heading_sigma_rad(double t_s) const noexcept;
 
   DrNavigatorConfig config_;
-  nav::WheelOdometer odometer_;
-  nav::OdometryOutput odo_{};
-  bool have_odo_ = false;
-  double odo_t_s_ = 0.0;
-  nav::Gear gear_ = nav::Gear::kUnknown;
-  std::optional<double> steering_rad_;
+  VehicleInputs inputs_;
   std::optional<nav::DeadReckoner> dr_;
   nav::Geodetic origin_{};
   double t_start_s_ = 0.0;
@@ -115,10 +105,6 @@ class DeadReckoningNavigator final : public Navigator {
   double cross_track_sigma_m_ = 0.0;       // sum |ds| sigma_psi
   double distance_abs_m_ = 0.0;
   double last_distance_m_ = 0.0;
-
-  SensorUse used_;
-  std::uint8_t timed_out_ = 0;
-  std::uint8_t events_ = 0;
 };
 
 }  // namespace navgw::gw

@@ -22,15 +22,7 @@ class FallbackNavigator final : public Navigator {
   FallbackNavigator(std::unique_ptr<Navigator> filter,
                     std::unique_ptr<DeadReckoningNavigator> dead_reckoning);
 
-  void on_imu(const nav::ImuSample& sample) override;
-  void on_esc(const EscSample& sample) override;
-  void on_wheels(const WheelSample& sample) override;
-  void on_gear(double t_s, nav::Gear gear) override;
-  void on_steering(double t_s, double road_wheel_angle_rad) override;
-  void on_baro(double t_s, double pressure_pa) override;
-  void on_mag(double t_s, const nav::Vec3& field_b) override;
-  void on_gnss(const GnssSample& sample) override;
-  void on_timeouts(double t_s, std::uint8_t timed_out) override;
+  void update(const Measurement& measurement) override;
   void fill(double t_s, Solution& out) const override;
 
   // The published solution comes from dead reckoning.
@@ -50,9 +42,10 @@ class FallbackNavigator final : public Navigator {
   bool falling_back_ = false;
   bool have_usable_ = false;
   Solution last_usable_;            // the filter's latest usable solution
+  double last_usable_t_s_ = 0.0;    // its time
   double distance_offset_m_ = 0.0;  // added to dead reckoning's distance after a hand-over
   double next_check_s_ = -1e300;
-  std::uint8_t timed_out_ = 0;  // the latest on_timeouts() bits
+  std::uint8_t timed_out_ = 0;  // the latest SensorTimeouts bits
   std::uint32_t fallbacks_ = 0;
 };
 

@@ -1,53 +1,28 @@
-// The navigator: what turns mapped sensor measurements into a Solution. The pipeline calls the on_*
-// functions in time order with measurements already in SI units and in the vehicle frame (x forward,
-// y right, z down; the IMU mounting rotation and the signs of the configuration applied), times in seconds
-// of the pipeline's time base. Implementations: DeadReckoningNavigator (dr_navigator.hpp); the Kalman
-// fusion plugs in here too.
+// The navigator: what turns measurements (measurement.hpp: SI units, vehicle frame) into a Solution. The
+// caller hands it every measurement in time order through update() and asks for the solution with fill().
+// Implementations: DeadReckoningNavigator (dr_navigator.hpp), InsNavigator (ins_navigator.hpp, the
+// strapdown filter), PlanarNavigator (planar_navigator.hpp, the ESC filter); FallbackNavigator
+// (fallback_navigator.hpp) runs dead reckoning behind a filter and DelayAlignedNavigator
+// (delay_aligner.hpp) puts any of them on a delayed fusion horizon. The gateway's navigator factory
+// (gateway/navigator_factory.hpp) builds them from the configuration.
 #pragma once
 
 #include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <memory>
 #include <numbers>
 #include <optional>
 
 #include "navgw/fusion/calibration.hpp"
+#include "navgw/fusion/measurement.hpp"
 #include "navgw/fusion/solution.hpp"
+#include "navgw/nav/dead_reckoning.hpp"
 #include "navgw/nav/kalman.hpp"
 #include "navgw/nav/odometry.hpp"
 #include "navgw/nav/types.hpp"
 
 namespace navgw::gw {
-
-struct EscSample {
-  double t_s = 0.0;
-  double yaw_rate_radps = 0.0;  // about vehicle z (down), instantaneous
-  std::optional<double> accel_x_mps2;
-  std::optional<double> accel_y_mps2;
-};
-
-struct WheelSample {
-  double t_s = 0.0;
-  std::array<double, nav::kWheelCount> speed{};         // m/s (signed or magnitude) or rad/s, per config
-  std::array<std::uint32_t, nav::kWheelCount> ticks{};  // tick counters
-  std::array<bool, nav::kWheelCount> valid{};
-  std::array<std::optional<bool>, nav::kWheelCount> backwards;  // per-wheel direction signals, if mapped
-};
-
-struct GnssSample {
-  double t_s = 0.0;
-  double lat_rad = 0.0;
-  double lon_rad = 0.0;
-  std::optional<double> h_m;
-  std::optional<nav::Vec3> v_eb_n_mps;
-  double age_s = 0.0;  // age of the fix at t_s: the receiver's latency (inputs.gnss.delay_s)
-  // 1 sigma accuracies (inputs.gnss.position_sigma_m, height_sigma_m, velocity_sigma_mps)
-  double sigma_horizontal_m = 2.0;  // per horizontal axis
-  double sigma_vertical_m = 4.0;
-  double sigma_velocity_mps = 0.2;  // per axis
-};
 
 class Navigator {
  public:
@@ -56,19 +31,33 @@ class Navigator {
   Navigator& operator=(const Navigator&) = delete;
   virtual ~Navigator() = default;
 
-  virtual void on_imu(const nav::ImuSample& sample) = 0;  // mean rates over the interval ending at t_s
-  virtual void on_esc(const EscSample& sample) = 0;
-  virtual void on_wheels(const WheelSample& sample) = 0;
-  virtual void on_gear(double t_s, nav::Gear gear) = 0;
-  virtual void on_steering(double t_s, double road_wheel_angle_rad) = 0;  // bicycle-model angle, + right
-  virtual void on_baro(double t_s, double pressure_pa) = 0;
-  virtual void on_mag(double t_s, const nav::Vec3& field_b) = 0;  // calibrated, any unit
-  virtual void on_gnss(const GnssSample& sample) = 0;
-  // Sensors (SensorBit) currently timed out, as the pipeline's monitor sees them.
-  virtual void on_timeouts(double t_s, std::uint8_t timed_out) = 0;
+  // One measurement, in time order per sensor.
+  virtual void update(const Measurement& measurement) = 0;
 
-  // The solution as of the latest measurement; `t_s` is the time it is reported for.
+  // The solution as of the latest measurement, reported for t_s (the measurements' time base). Every
+  // field but t_s is written: the time the solution is published for is the publisher's (the pipeline
+  // stamps it on the absolute sensor time base).
   virtual void fill(double t_s, Solution& out) const = 0;
+};
+
+// What every navigator is configured with: the wheel odometer, the start, the heading and height sources,
+// the stored calibration.
+struct CommonNavigatorConfig {
+  nav::OdometryConfig odometry;                   // geometry, wheel radii, input kind, sign convention
+  std::optional<nav::Geodetic> initial_position;  // nullopt: the first GNSS fix
+  std::optional<double> initial_heading_rad;      // nullopt: from the sensors (magnetometer, GNSS course)
+  double initial_heading_sigma_rad = 0.035;       // 2 deg, the default of [init] heading_sigma_deg
+  nav::HeadingSource heading = nav::HeadingSource::kGyro;
+  bool has_magnetometer = false;
+  double declination_rad = 0.0;  // magnetic to true heading
+  bool has_baro = false;
+  StoredCalibration calibration;  // the filters' starting calibration (the state file's)
+
+  // The filters take heading updates (and their start) from the magnetometer.
+  [[nodiscard]] bool heading_from_magnetometer() const noexcept {
+    return has_magnetometer && (heading == nav::HeadingSource::kMagnetometer ||
+                                heading == nav::HeadingSource::kGyroSmoothedMagnetic);
+  }
 };
 
 // A sensor counts as used for kUsedHoldS after its last contribution (SBG's convention for "used" bits).
@@ -107,10 +96,15 @@ struct GnssOutcome {
   }
 };
 
-// The odometer's input from a wheel sample: each wheel's signal in the odometer's unit (speed_scale),
-// negated where the wheel's direction signal says backwards.
-[[nodiscard]] nav::OdometryInput odometry_input(const WheelSample& sample, double speed_scale, nav::Gear gear,
-                                                std::optional<double> steering_angle_rad) noexcept;
+// A solution's angular rate and specific force, vehicle frame.
+inline void set_motion(Solution& out, const nav::Vec3& rate_v_radps, const nav::Vec3& f_v_mps2) noexcept {
+  out.rate_x_radps = rate_v_radps.x();
+  out.rate_y_radps = rate_v_radps.y();
+  out.rate_z_radps = rate_v_radps.z();
+  out.accel_x_mps2 = f_v_mps2.x();
+  out.accel_y_mps2 = f_v_mps2.y();
+  out.accel_z_mps2 = f_v_mps2.z();
+}
 
 // A heading in [0, 2 pi), as the output publishes it.
 [[nodiscard]] inline double wrap_two_pi(double a) noexcept {

@@ -56,7 +56,10 @@ enum EventBit : std::uint8_t {
 };
 
 struct Solution {
-  double t_s = 0.0;  // measurement time: seconds of the sensor time base (kernel receive clock or log time)
+  // The time the solution is for: seconds of the absolute sensor time base (kernel receive clock or log
+  // time). Its publisher, the pipeline, sets it; navigators, whose time base is the pipeline's relative
+  // one, leave it as it is.
+  double t_s = 0.0;
   NavMode mode = NavMode::kInitialising;
   std::uint8_t valid = 0;         // ValidBit
   std::uint8_t used = 0;          // SensorBit: used in the last 3 s

@@ -12,13 +12,12 @@
 
 namespace navgw::gw {
 
-// The wheel odometer a configuration describes ([vehicle], [inputs.wheels]) and the factor from the wheel
-// signal's unit to the odometer's input unit (m/s, or rad/s for angular speeds).
-struct OdometerFromConfig {
-  nav::OdometryConfig odometry;
-  double speed_scale = 1.0;
-};
-[[nodiscard]] OdometerFromConfig odometer_from(const Config& config);
+// The wheel odometer a configuration describes ([vehicle], [inputs.wheels]).
+[[nodiscard]] nav::OdometryConfig odometer_from(const Config& config);
+
+// The factor from the wheel signal's unit to SI, the odometer's input unit (m/s, or rad/s for angular
+// speeds; tick counters are not scaled).
+[[nodiscard]] double wheel_speed_si_scale(const WheelsConfig& wheels) noexcept;
 
 // The navigator navigation.mode asks for: DeadReckoningNavigator, or a filter (InsNavigator on a six-axis
 // IMU, PlanarNavigator on an ESC cluster) with dead reckoning behind it (FallbackNavigator).
