@@ -30,9 +30,9 @@
 // Measurement updates are sequences of scalar updates (all measurement noises here are uncorrelated
 // between components), each in the Joseph form P+ = (I - K H) P (I - K H)^T + K R K^T (Groves eq. 3.58);
 // the zero-rate update, whose noise is the gyro sample the prediction has just integrated, uses its
-// correlation with the attitude error (Simon (2006) §7.1) instead of counting that sample twice.
-// each gated by its normalised innovation |y| / sqrt(H P H^T + R) (5 sigma default, 3 sigma for the
-// magnetometer). A sensor whose innovations fail the gate `reset_after_rejects` times in a row is reset
+// correlation with the attitude error (Simon (2006) §7.1) instead of counting that sample twice. Each
+// scalar update is gated by its normalised innovation |y| / sqrt(H P H^T + R) (5 sigma default, 3 sigma for
+// the magnetometer). A sensor whose innovations fail the gate `reset_after_rejects` times in a row is reset
 // (GNSS position/velocity and baro by default: the observed state takes the measured value, PX4 EKF2's
 // policy) or only flagged (odometer, constraints, magnetometer: a slipping wheel or a disturbed field must
 // not drag the INS). IMU increments at the sensor's range (a shock) are detected, flagged and de-weighted
