@@ -11,7 +11,6 @@
 namespace navgw::gw {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kWheelsAtRestMps = 0.01;  // every wheel slower than this: the vehicle stands
 constexpr double kStandardGravityMps2 = 9.80665;
 
