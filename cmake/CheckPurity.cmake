@@ -2,14 +2,15 @@
 # not their tests, benchmarks or fuzzers) — include no Asio, socket, SocketCAN, logging or console
 # headers and print nothing; each includes and links only the navgw modules below it:
 #   can_protocol: none            nav: none (Eigen only)
-#   sim: nav                      fusion: nav
+#   sim: nav, can_protocol        fusion: nav
+# (sim encodes its sensor outputs into the frames of the bus contract with can_protocol's codec and E2E.)
 # Run with: cmake -DSOURCE_DIR=<repo> -P CheckPurity.cmake
 cmake_policy(VERSION 3.25)
 set(forbidden_common "boost/asio" "sys/socket\\.h" "linux/can" "iostream" "cstdio" "stdio\\.h" "spdlog" "fmt/")
 set(all_modules can nav sim fusion gateway tools cli)
 set(allowed_can_protocol "")
 set(allowed_nav "nav")
-set(allowed_sim "nav" "sim")
+set(allowed_sim "nav" "sim" "can")
 set(allowed_fusion "nav" "fusion")
 set(target_can_protocol can_protocol)
 set(target_nav nav)

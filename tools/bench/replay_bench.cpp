@@ -4,10 +4,10 @@
 //   BM_Replay    `navgw replay` end to end (run_replay: read the log file, pipeline, nav.log, trajectory
 //                files, summary.json, plots), configuration loading included;
 //   BM_Pipeline  Pipeline::on_frame alone on frames preloaded into memory, output frames counted.
-// The simulated drive is made once per run with `navgw sim` (seed 1) in the build tree.
+// The simulated drive is made once per run by the frame generator (as `navgw sim urban --imu-rate 1000`
+// makes it, seed 1) in the build tree.
 #include <benchmark/benchmark.h>
 
-#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -17,10 +17,13 @@
 #include <vector>
 
 #include "navgw/can/candump.hpp"
-#include "navgw/cli/cli.hpp"
 #include "navgw/gateway/config.hpp"
 #include "navgw/gateway/pipeline.hpp"
+#include "navgw/sim/frame_generator.hpp"
+#include "navgw/sim/scenarios.hpp"
+#include "navgw/tools/dbc_commands.hpp"
 #include "navgw/tools/replay.hpp"
+#include "navgw/tools/sim_files.hpp"
 
 namespace navgw::gw {
 namespace {
@@ -42,17 +45,19 @@ Case sim_1khz_imu() {
   static const std::filesystem::path log = [] {
     std::filesystem::create_directories(kOut);
     const std::filesystem::path path = kOut / "urban_imu1000.log";
-    CLI::App app;
-    add_sim_commands(app);
-    const std::vector<std::string> args{"sim",        "urban",
-                                        "--imu-rate", "1000",
-                                        "--dbc",      (kSource / "dbc/vehicle_sensors.dbc").string(),
-                                        "--out-log",  path.string(),
-                                        "--truth",    (kOut / "urban_imu1000_truth.csv").string()};
-    std::vector<const char*> argv{"navgw"};
-    for (const std::string& a : args)
-      argv.push_back(a.c_str());
-    app.parse(static_cast<int>(argv.size()), argv.data());
+    const nav::FrameGenerator generator(load_dbc_or_throw((kSource / "dbc/vehicle_sensors.dbc").string()),
+                                        "vehicle_sensors.dbc");
+    const nav::TrajectoryBuildResult urban = nav::SegmentTrajectory::build(*nav::builtin_scenario("urban"));
+    nav::TrajectorySampler truth(*urban.trajectory);
+    nav::FrameGeneratorConfig config;  // `navgw sim urban --imu-rate 1000`: industrial IMU, seed 1
+    config.sensors = nav::default_simulator_config(nav::ImuGrade::kIndustrial);
+    config.start_ns = 1'700'000'000'000'000'000;
+    config.imu_period_ns = 1'000'000;
+    SimFilePaths paths;
+    paths.log = path.string();
+    SimFiles files(paths);
+    (void)generator.run(truth, config, files);
+    files.finish();
     return path;
   }();
   return {kSource / "gateway/config/vehicle_sensors.toml", log};
