@@ -1,6 +1,6 @@
-// Replay throughput in input frames per second (of CPU time), on the real RAV4 log (2.3 k frames/s of
-// bus time, most of them ids the configuration does not map) and on the simulated urban drive with a
-// 1 kHz IMU (2.4 k frames/s, nearly all mapped):
+// Replay throughput in input frames per second of the process's CPU time, on the real RAV4 log (2.3 k
+// frames/s of bus time, most of them ids the configuration does not map) and on the simulated urban drive
+// with a 1 kHz IMU (2.4 k frames/s, nearly all mapped):
 //   BM_Replay    `navgw replay` end to end (run_replay: read the log file, pipeline, nav.log, trajectory
 //                files, summary.json, plots), configuration loading included;
 //   BM_Pipeline  Pipeline::on_frame alone on frames preloaded into memory, output frames counted.
@@ -103,8 +103,12 @@ void BM_Replay(benchmark::State& state, Case (*make)()) {
   }
   report(state, frames);
 }
-BENCHMARK_CAPTURE(BM_Replay, rav4, rav4)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Replay, sim_1khz_imu, sim_1khz_imu)->Unit(benchmark::kMillisecond);
+// run_replay works on more than one thread (the reader and pipeline, the file writer, with a truth its
+// loader): the CPU time, and the rates per CPU second, are the whole process's.
+BENCHMARK_CAPTURE(BM_Replay, rav4, rav4)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Replay, sim_1khz_imu, sim_1khz_imu)
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_Pipeline(benchmark::State& state, Case (*make)()) {
   const Case c = make();
