@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <string>
 #include <utility>
 
 #include "dbc_lexer.hpp"
@@ -819,6 +820,17 @@ DbcParseResult load_dbc(const std::filesystem::path& path) {
     return result;
   }
   return parse_dbc(text, path.string());
+}
+
+DbcLoad load_dbc_for_use(const std::filesystem::path& path, std::string_view heading) {
+  DbcParseResult r = load_dbc(path);
+  DbcLoad out{std::move(r.database), std::move(r.warnings), {}};
+  if (out.ok()) return out;
+  out.error = heading.empty() ? path.string() + ": " + std::to_string(r.errors.size()) + " error(s)"
+                              : std::string(heading);
+  for (const DbcDiagnostic& e : r.errors)
+    out.error += "\n  " + e.to_string();
+  return out;
 }
 
 }  // namespace navgw::can

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "dbc_test_util.hpp"
@@ -602,6 +604,28 @@ TEST(DbcParser, LoadFromPathAndUnreadablePath) {
   ASSERT_EQ(missing.errors.size(), 1U);
   EXPECT_EQ(missing.errors[0].code, DbcDiagnosticCode::kIo);
   EXPECT_EQ(missing.errors[0].line, 0U);
+}
+
+TEST(DbcParser, LoadForUseListsEveryErrorBelowTheCallersHeading) {
+  // GIVEN a DBC with two errors (the parser recovers at the next statement)
+  const std::string path = NAVGW_TEST_OUTPUT_DIR "/two_errors.dbc";
+  std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);
+  std::ofstream(path) << "VERSION \"\"\nBO_ x\nBO_ 1 M: 8 X\n SG_ S : 0|8@1+ (1,0) [0|0 \"\" X\n";
+  // WHEN it is loaded for use, THEN the error text is the heading and one indented line per error
+  const DbcParseResult parsed = load_dbc(path);
+  ASSERT_EQ(parsed.errors.size(), 2U);
+  const DbcLoad named = load_dbc_for_use(path, "bus can0: cannot load it:");
+  EXPECT_FALSE(named.ok());
+  EXPECT_EQ(named.error, "bus can0: cannot load it:\n  " + parsed.errors[0].to_string() + "\n  " +
+                             parsed.errors[1].to_string());
+  // AND without a heading it counts the errors
+  EXPECT_EQ(load_dbc_for_use(path).error.substr(0, path.size() + 12), path + ": 2 error(s)");
+  // AND a good file gives its database and warnings, no error text
+  const DbcLoad good = load_dbc_for_use(NAVGW_SHARED_DATA "/css_canmod_gps/canmod-gps.dbc", "unused");
+  EXPECT_TRUE(good.ok());
+  EXPECT_EQ(good.warnings.size(),
+            load_dbc(NAVGW_SHARED_DATA "/css_canmod_gps/canmod-gps.dbc").warnings.size());
+  EXPECT_EQ(good.error, "");
 }
 
 }  // namespace

@@ -40,8 +40,8 @@ std::string stats_line(const LatencyStats& s) {
 }
 
 void run_latency(const LatencyArgs& a) {
-  const can::DbcParseResult dbc = can::load_dbc(a.dbc);
-  if (!dbc.ok()) throw CliError(fmt::format("{}: cannot load the output DBC", a.dbc));
+  const can::DbcLoad dbc = can::load_dbc_for_use(a.dbc, fmt::format("{}: cannot load the output DBC", a.dbc));
+  if (!dbc.ok()) throw CliError(dbc.error);
   std::set<std::pair<std::uint32_t, bool>> outputs;
   std::int64_t min_cycle_ms = std::numeric_limits<std::int64_t>::max();
   for (const can::Message& m : dbc.database->messages()) {

@@ -238,13 +238,9 @@ Pipeline::Pipeline(const Config& config) : impl_(std::make_unique<Impl>()) {
   for (const BusConfig& bc : config.buses) {
     Impl::Bus bus{bc, {}, {}, can::TimeoutMonitor(tc), false};
     for (const std::filesystem::path& path : bc.dbc) {
-      can::DbcParseResult r = can::load_dbc(path);
-      if (!r.ok()) {
-        std::string text = fmt::format("bus {}: cannot load {}:", bc.name, path.string());
-        for (const can::DbcDiagnostic& e : r.errors)
-          text += "\n  " + e.to_string();
-        throw ConfigError(text);
-      }
+      can::DbcLoad r =
+          can::load_dbc_for_use(path, fmt::format("bus {}: cannot load {}:", bc.name, path.string()));
+      if (!r.ok()) throw ConfigError(r.error);
       for (const can::DbcDiagnostic& w : r.warnings)
         im.warnings.push_back(w.to_string());
       can::CodecOptions co;
@@ -330,13 +326,9 @@ Pipeline::Pipeline(const Config& config) : impl_(std::make_unique<Impl>()) {
   im.C_b_v = nav::ImuMounting::from_euler({m[0] * kDeg, m[1] * kDeg, m[2] * kDeg}, nav::Vec3::Zero()).C_b_v;
   im.navigator = with_delay_alignment(make_navigator(config), config);
 
-  can::DbcParseResult out_dbc = can::load_dbc(config.output.dbc);
-  if (!out_dbc.ok()) {
-    std::string text = fmt::format("output.dbc: cannot load {}:", config.output.dbc.string());
-    for (const can::DbcDiagnostic& e : out_dbc.errors)
-      text += "\n  " + e.to_string();
-    throw ConfigError(text);
-  }
+  can::DbcLoad out_dbc = can::load_dbc_for_use(
+      config.output.dbc, fmt::format("output.dbc: cannot load {}:", config.output.dbc.string()));
+  if (!out_dbc.ok()) throw ConfigError(out_dbc.error);
   im.output = std::make_unique<OutputScheduler>(config.output, out_dbc.database);
   im.output_bus = im.bus_index(config.output.bus);
   // Never transmit on an id that the output bus's DBCs give to another message.

@@ -106,12 +106,9 @@ std::string number(double v) {
 // Loading
 
 std::shared_ptr<const can::Database> load_dbc_or_throw(const std::string& path) {
-  can::DbcParseResult r = can::load_dbc(path);
-  if (r.ok()) return r.database;
-  std::string message = fmt::format("{}: {} error(s)", path, r.errors.size());
-  for (const can::DbcDiagnostic& d : r.errors)
-    message += "\n  " + d.to_string();
-  throw InputError(message);
+  can::DbcLoad r = can::load_dbc_for_use(path);
+  if (!r.ok()) throw InputError(r.error);
+  return std::move(r.database);
 }
 
 std::pair<std::string, std::string> parse_bus_binding(std::string_view text) {

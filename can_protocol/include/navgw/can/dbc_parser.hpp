@@ -78,4 +78,19 @@ struct DbcParseResult {
 // Reads `path` and parses it; an unreadable file gives one kIo error.
 [[nodiscard]] DbcParseResult load_dbc(const std::filesystem::path& path);
 
+// A DBC file loaded for use: its database, or the text that tells the user why not.
+struct DbcLoad {
+  std::shared_ptr<const Database> database;  // non-null if and only if the file loaded without errors
+  std::vector<DbcDiagnostic> warnings;       // sorted by location
+  // When database is null: the heading, then each error on a line of its own, indented by two spaces:
+  // "<heading>\n  file:line:column: error: message\n  ...".
+  std::string error;
+  [[nodiscard]] bool ok() const noexcept { return database != nullptr; }
+};
+
+// load_dbc() for a caller that reports a failure to a user (and throws its own error type with `error`).
+// `heading` names what failed in the caller's terms ("bus can0: cannot load x.dbc:"); empty, it reads
+// "<path>: <n> error(s)".
+[[nodiscard]] DbcLoad load_dbc_for_use(const std::filesystem::path& path, std::string_view heading = {});
+
 }  // namespace navgw::can
