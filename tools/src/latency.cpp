@@ -1,10 +1,20 @@
 #include "navgw/tools/latency.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iostream>
+#include <limits>
 #include <numeric>
+#include <set>
 #include <stdexcept>
 #include <utility>
+
+#include "navgw/can/candump.hpp"
+#include "navgw/can/dbc_parser.hpp"
+#include "navgw/tools/input_error.hpp"
 
 namespace navgw::gw {
 namespace {
@@ -81,6 +91,55 @@ LatencyReport latency_report(std::span<const LatencyBurst> bursts) {
   r.frame_triggered = latency_stats(std::move(by_frame));
   r.timer_triggered = latency_stats(std::move(by_timer));
   return r;
+}
+
+CaptureLatency measure_capture_latency(const CaptureLatencyOptions& options) {
+  const can::DbcLoad dbc =
+      can::load_dbc_for_use(options.dbc, fmt::format("{}: cannot load the output DBC", options.dbc));
+  if (!dbc.ok()) throw InputError(dbc.error);
+  std::set<std::pair<std::uint32_t, bool>> outputs;
+  std::int64_t min_cycle_ms = std::numeric_limits<std::int64_t>::max();
+  for (const can::Message& m : dbc.database->messages()) {
+    outputs.insert({m.id(), m.is_extended()});
+    if (m.cycle_time_ms().value_or(0) > 0) min_cycle_ms = std::min(min_cycle_ms, *m.cycle_time_ms());
+  }
+  CaptureLatency out;
+  if (options.period_ms > 0) {
+    out.period_ns = static_cast<std::int64_t>(std::llround(options.period_ms * 1e6));
+  } else if (min_cycle_ms != std::numeric_limits<std::int64_t>::max()) {
+    out.period_ns = min_cycle_ms * 1'000'000;
+  } else {
+    throw InputError(fmt::format("{}: no message has a GenMsgCycleTime: give --period-ms", options.dbc));
+  }
+
+  std::ifstream file;
+  std::istream* in = &std::cin;
+  if (options.capture != "-") {
+    file.open(options.capture, std::ios::binary);
+    if (!file) throw InputError(fmt::format("{}: cannot open the file", options.capture));
+    in = &file;
+  }
+  can::CandumpReader reader(*in);
+  OutputLatency latency(out.period_ns);
+  can::CandumpRecord r;
+  for (can::ReadResult res; (res = reader.next(r)) != can::ReadResult::kEnd;) {
+    if (res != can::ReadResult::kRecord) {
+      const can::CandumpLineError& e = reader.last_error();
+      throw InputError(
+          fmt::format("{}:{}:{}: {}", options.capture, e.line, e.column, can::describe(e.error)));
+    }
+    if (!r.frame.is_data() || (!options.interface.empty() && r.iface != options.interface)) continue;
+    if (outputs.count({r.frame.id, r.frame.extended}) != 0) {
+      latency.add_output(r.t_ns);
+      ++out.output_frames;
+    } else {
+      latency.add_input(r.t_ns);
+      ++out.input_frames;
+    }
+  }
+  out.bursts = latency.bursts().size();
+  out.report = latency_report(latency.bursts());
+  return out;
 }
 
 }  // namespace navgw::gw

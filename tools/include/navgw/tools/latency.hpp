@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace navgw::gw {
@@ -78,5 +79,27 @@ struct LatencyReport {
 };
 
 [[nodiscard]] LatencyReport latency_report(std::span<const LatencyBurst> bursts);
+
+// `navgw log latency`: a capture's output frames are the ids of the output DBC, every other data frame is
+// an input.
+struct CaptureLatencyOptions {
+  std::string capture;     // candump -L capture; "-" reads standard input
+  std::string dbc;         // the output DBC
+  std::string interface;   // only frames of this interface; "" = every interface of the capture
+  double period_ms = 0.0;  // output slot period; 0 = the smallest GenMsgCycleTime of the output DBC
+};
+
+struct CaptureLatency {
+  std::uint64_t input_frames = 0;
+  std::uint64_t output_frames = 0;
+  std::int64_t period_ns = 0;  // the slot period used
+  std::size_t bursts = 0;
+  LatencyReport report;
+};
+
+// Reads the output DBC, then the capture. Throws InputError: "<dbc>: cannot load the output DBC" with the
+// DBC's errors below, "<dbc>: no message has a GenMsgCycleTime: give --period-ms", "<capture>: cannot open
+// the file", "<capture>:line:column: <candump error>".
+[[nodiscard]] CaptureLatency measure_capture_latency(const CaptureLatencyOptions& options);
 
 }  // namespace navgw::gw
