@@ -11,6 +11,7 @@
 #include "navgw/can/dbc_parser.hpp"
 #include "navgw/can/frame_text.hpp"
 #include "navgw/tools/input_error.hpp"
+#include "navgw/tools/text_escape.hpp"
 
 namespace navgw::gw {
 namespace {
@@ -19,55 +20,6 @@ using Out = std::back_insert_iterator<std::string>;
 
 // ---------------------------------------------------------------------------------------------------------
 // JSON pieces
-
-// Length of the valid UTF-8 sequence at s[i], or 0 if it is not one.
-std::size_t utf8_sequence(std::string_view s, std::size_t i) {
-  const auto b = static_cast<unsigned char>(s[i]);
-  std::size_t n = 0;
-  if (b >= 0xC2 && b <= 0xDF) {
-    n = 2;
-  } else if (b >= 0xE0 && b <= 0xEF) {
-    n = 3;
-  } else if (b >= 0xF0 && b <= 0xF4) {
-    n = 4;
-  } else {
-    return 0;
-  }
-  if (i + n > s.size()) return 0;
-  for (std::size_t k = 1; k < n; ++k) {
-    if ((static_cast<unsigned char>(s[i + k]) & 0xC0U) != 0x80U) return 0;
-  }
-  return n;
-}
-
-// A JSON string. DBC text is often Latin-1: bytes that are not valid UTF-8 are taken as Latin-1 and
-// written as \u00XX, so that the output is always valid UTF-8 JSON.
-void append_json_string(std::string& out, std::string_view s) {
-  out += '"';
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (c == '\r') {
-      out += "\\r";
-    } else if (c < 0x20 || c == 0x7F) {
-      fmt::format_to(Out(out), "\\u{:04x}", c);
-    } else if (c < 0x80) {
-      out += static_cast<char>(c);
-    } else if (const std::size_t n = utf8_sequence(s, i); n != 0) {
-      out.append(s.substr(i, n));
-      i += n - 1;
-    } else {
-      fmt::format_to(Out(out), "\\u{:04x}", c);
-    }
-  }
-  out += '"';
-}
 
 // Shortest representation that reads back to the same double; null for NaN and infinities.
 void append_json_number(std::string& out, double v) {

@@ -37,12 +37,10 @@ std::size_t utf8_sequence_length(std::string_view text, std::size_t i) noexcept 
   return n;
 }
 
-// Copies valid UTF-8 sequences, replaces invalid bytes by U+FFFD and hands each ASCII character to
-// `escape_ascii(c, out)`.
+// Appends text to out: valid UTF-8 sequences copied, each byte that is not part of one replaced by U+FFFD,
+// each ASCII character handed to `escape_ascii(c, out)`.
 template <typename EscapeAscii>
-std::string escape_utf8(std::string_view text, EscapeAscii escape_ascii) {
-  std::string out;
-  out.reserve(text.size() + 2);
+void append_escaped_utf8(std::string& out, std::string_view text, EscapeAscii escape_ascii) {
   for (std::size_t i = 0; i < text.size();) {
     const auto c = static_cast<std::uint8_t>(text[i]);
     if (c < 0x80U) {
@@ -59,82 +57,90 @@ std::string escape_utf8(std::string_view text, EscapeAscii escape_ascii) {
       i += n;
     }
   }
-  return out;
 }
 
 }  // namespace
 
-std::string json_string(std::string_view text) {
+void append_json_string(std::string& out, std::string_view text) {
   static constexpr char kHex[] = "0123456789abcdef";
-  return '"' +
-         escape_utf8(text,
-                     [](std::uint8_t c, std::string& out) {
-                       switch (c) {
-                         case '"':
-                           out += "\\\"";
-                           break;
-                         case '\\':
-                           out += "\\\\";
-                           break;
-                         case '\b':
-                           out += "\\b";
-                           break;
-                         case '\f':
-                           out += "\\f";
-                           break;
-                         case '\n':
-                           out += "\\n";
-                           break;
-                         case '\r':
-                           out += "\\r";
-                           break;
-                         case '\t':
-                           out += "\\t";
-                           break;
-                         default:
-                           if (c < 0x20U) {
-                             out += "\\u00";
-                             out.push_back(kHex[c >> 4U]);
-                             out.push_back(kHex[c & 0xFU]);
-                           } else {
-                             out.push_back(static_cast<char>(c));
-                           }
-                       }
-                     }) +
-         '"';
+  out += '"';
+  append_escaped_utf8(out, text, [](std::uint8_t c, std::string& o) {
+    switch (c) {
+      case '"':
+        o += "\\\"";
+        break;
+      case '\\':
+        o += "\\\\";
+        break;
+      case '\b':
+        o += "\\b";
+        break;
+      case '\f':
+        o += "\\f";
+        break;
+      case '\n':
+        o += "\\n";
+        break;
+      case '\r':
+        o += "\\r";
+        break;
+      case '\t':
+        o += "\\t";
+        break;
+      default:
+        if (c < 0x20U) {
+          o += "\\u00";
+          o.push_back(kHex[c >> 4U]);
+          o.push_back(kHex[c & 0xFU]);
+        } else {
+          o.push_back(static_cast<char>(c));
+        }
+    }
+  });
+  out += '"';
+}
+
+std::string json_string(std::string_view text) {
+  std::string out;
+  out.reserve(text.size() + 2);
+  append_json_string(out, text);
+  return out;
 }
 
 std::string xml_text(std::string_view text) {
-  return escape_utf8(text, [](std::uint8_t c, std::string& out) {
+  std::string out;
+  out.reserve(text.size());
+  append_escaped_utf8(out, text, [](std::uint8_t c, std::string& o) {
     switch (c) {
       case '&':
-        out += "&amp;";
+        o += "&amp;";
         break;
       case '<':
-        out += "&lt;";
+        o += "&lt;";
         break;
       case '>':
-        out += "&gt;";
+        o += "&gt;";
         break;
       case '"':
-        out += "&quot;";
+        o += "&quot;";
         break;
       case '\'':
-        out += "&apos;";
+        o += "&apos;";
         break;
       case '\t':
       case '\n':
       case '\r':
-        out.push_back(static_cast<char>(c));
+        o.push_back(static_cast<char>(c));
         break;
       default:
         if (c < 0x20U) {
-          out += kReplacement;
+          o += kReplacement;
         } else {
-          out.push_back(static_cast<char>(c));
+          o.push_back(static_cast<char>(c));
         }
     }
   });
+  return out;
 }
 
 }  // namespace navgw::gw

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "json_reader.hpp"
 #include "navgw/can/dbc_parser.hpp"
 #include "navgw/tools/input_error.hpp"
 
@@ -27,7 +28,7 @@ std::shared_ptr<const can::Database> parse_ok(const std::string& text) {
   return r.database;
 }
 
-// BASIC has a VAL_ label in Latin-1 ("caf\xE9") to check the JSON escaping.
+// BASIC has a VAL_ label in Latin-1 ("caf\xE9", not UTF-8) to check the JSON escaping.
 const std::string kDbc = std::string(R"(VERSION ""
 NS_ :
 BS_:
@@ -91,14 +92,22 @@ TEST(DbcDecode, JsonReportsMissingSignalsAndLengthAndRangeErrors) {
             R"("missing":["GEAR","TEMP"],"errors":["length: 2 bytes, the DBC says 8"]})"
             "\n");
   // TEMP = 127 is outside [-40, 40]; GEAR = 7 is outside [0, 5] but labelled, so not an error. The Latin-1
-  // label comes out as a JSON escape.
+  // byte of the label, not UTF-8, comes out as U+FFFD (text_escape.hpp's rule).
   EXPECT_EQ(decode_line(decoder, "(2.000000) can0 100#0E10077F00000000"),
             R"({"t":2.000000,"bus":"can0","id":256,"extended":false,"name":"BASIC",)"
-            R"("signals":{"SPEED":36,"GEAR":7,"TEMP":127},"labels":{"GEAR":"caf\u00e9"},)"
-            R"("errors":["range: TEMP = 127 is outside [-40, 40]"]})"
+            R"("signals":{"SPEED":36,"GEAR":7,"TEMP":127},"labels":{"GEAR":"caf)"
+            "\xEF\xBF\xBD"
+            R"("},"errors":["range: TEMP = 127 is outside [-40, 40]"]})"
             "\n");
   EXPECT_EQ(decoder.summary().decoded, 2U);
   EXPECT_EQ(decoder.summary().frames_with_errors, 2U);
+}
+
+TEST(DbcDecode, JsonLinesStayJsonWhenTheDbcIsNotUtf8) {
+  // GIVEN the Latin-1 label of BASIC, WHEN a frame shows it, THEN the line parses with U+FFFD in its place
+  FrameDecoder decoder = basic_decoder();
+  const test::Json j = test::parse_json(decode_line(decoder, "(2.000000) can0 100#0E10070000000000"));
+  EXPECT_EQ(j["labels"]["GEAR"].string, "caf\xEF\xBF\xBD");
 }
 
 TEST(DbcDecode, ExtendedIdsAndLinesWithoutTimestamps) {

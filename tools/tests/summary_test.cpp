@@ -179,6 +179,23 @@ TEST(TextEscape, JsonStringEscapesExactlyWhatRfc8259Requires) {
   EXPECT_EQ(json_string("\xE2\x82"), "\"\xEF\xBF\xBD\xEF\xBF\xBD\"");                  // truncated
 }
 
+TEST(TextEscape, InvalidUtf8BecomesOneReplacementCharacterPerByteInJsonAndXml) {
+  // GIVEN text mixing valid UTF-8 with bytes that are not: a Latin-1 e-acute, a lone continuation byte, a
+  // lead byte followed by ASCII, a sequence cut off at the end
+  const std::string_view text = "caf\xE9 \xC3\xA9 \x80 \xE2x \xF0\x9F\x9A";
+  const std::string fffd = "\xEF\xBF\xBD";
+  const std::string expected = "caf" + fffd + " \xC3\xA9 " + fffd + " " + fffd + "x " + fffd + fffd + fffd;
+  // THEN JSON and XML replace each offending byte alike and keep the rest
+  EXPECT_EQ(json_string(text), '"' + expected + '"');
+  EXPECT_EQ(xml_text(text), expected);
+  // AND the JSON reads back as a document with that string
+  EXPECT_EQ(test::parse_json(json_string(text)).string, expected);
+  // AND append_json_string appends the same literal to what is there
+  std::string line = "{\"label\":";
+  append_json_string(line, text);
+  EXPECT_EQ(line, "{\"label\":" + json_string(text));
+}
+
 TEST(TextEscape, XmlTextEscapesMarkupAndDropsWhatXmlCannotCarry) {
   EXPECT_EQ(xml_text("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&apos;");
   EXPECT_EQ(xml_text("tab\tnl\n"), "tab\tnl\n");

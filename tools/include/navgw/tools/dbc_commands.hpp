@@ -9,7 +9,8 @@
 //     signals: physical values of the signals present (multiplexed signals only when selected), in DBC
 //     order, NaN and infinities as null; labels (only if any): the VAL_ label of a signal's raw value;
 //     missing (only if any): signals the frame is too short for; errors (only if any), each a string
-//     starting with its class: "length: ...", "range: ...", "checksum: ...", "counter: ...".
+//     starting with its class: "length: ...", "range: ...", "checksum: ...", "counter: ...". Strings are
+//     text_escape.hpp's json_string: invalid UTF-8 (a Latin-1 label) becomes U+FFFD, so lines stay JSON.
 //   text (like `cantools decode --single-line`):
 //     (46408.589503) can0 0AA#25B5... :: WHEEL_SPEEDS(WHEEL_SPEED_FR: 28.86 km/h, GEAR: 'D', ...) !! errors
 // DBCs and buses: a frame on bus B is decoded with the DBCs bound to B (`--bus B=file.dbc`) if there are
