@@ -1,7 +1,7 @@
 # tools: offline work on logs and trajectories — replay and its output files, trajectory I/O, truth
 # comparison, summary, plots, evaluation, latency, log tools, column expressions, the offline INS, the
-# DBC commands and the files of a simulated drive. Errors are reported to the caller; the CLI (cli/) maps
-# them to exit codes.
+# DBC commands and the files of a simulated drive — and the SocketCAN port tools (listen, send, demo).
+# Errors are reported to the caller; the CLI (cli/) maps them to exit codes.
 add_library(navgw_tools
   src/column_expression.cpp
   src/dbc_commands.cpp
@@ -10,6 +10,7 @@ add_library(navgw_tools
   src/latency.cpp
   src/log_tools.cpp
   src/plots.cpp
+  src/port_tools.cpp
   src/replay.cpp
   src/replay_files.cpp
   src/sim_files.cpp
