@@ -134,14 +134,7 @@ void run_evaluate(const EvaluateArgs& a) {
   if (!offset_ns) throw CliError(fmt::format("--time-offset '{}': not a number of seconds", a.time_offset));
   o.time_offset_s = static_cast<double>(*offset_ns) * 1e-9;
   o.out_dir = a.out;
-  EvaluateResult r;
-  try {
-    r = evaluate_nav_log(o);
-  } catch (const std::invalid_argument& e) {
-    throw CliError(e.what());
-  } catch (const std::runtime_error& e) {
-    throw CliError(e.what());
-  }
+  const EvaluateResult r = evaluate_nav_log(o);  // its errors reach main() as they are (exit status 1)
   const SolutionDecoderCounters& c = r.decoder;
   fmt::print(
       "{} frames of the capture: {} navigation frames used, {} other ids, {} failed their CRC or alive "
