@@ -1,5 +1,8 @@
 // The `navgw` command line: each capability registers its subcommands on the CLI11 app. A subcommand's
-// callback does the work; failures throw CliError (message + exit code), which main() reports on stderr.
+// callback wires the options to the libraries (tools/, sim/, gateway/), which never see this header: they
+// throw InputError (tools' input_error.hpp) or other std::exception types, which main() reports on stderr
+// as "navgw: error: <message>" with exit status 1. CliError is the CLI's own error, for a status other
+// than 1 (2: a configuration error, a check that failed, too few frames).
 #pragma once
 
 #include <stdexcept>
