@@ -42,13 +42,6 @@ void FakeCanPort::inject(const can::TimedFrame& frame) {
   });
 }
 
-void FakeCanPort::inject_health(const HealthEvent& event) {
-  boost::asio::post(io_, [this, event, alive = std::weak_ptr<bool>(alive_)] {
-    if (alive.expired() || closed_) return;
-    if (on_health_) on_health_(event);
-  });
-}
-
 SendStatus FakeCanPort::send(const can::Frame& frame) {
   if (closed_ || sent_.size() >= tx_capacity_) {
     ++counters_.tx_dropped;

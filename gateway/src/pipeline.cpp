@@ -369,9 +369,6 @@ std::size_t Pipeline::output_bus() const noexcept {
 std::vector<can::IdFilter> Pipeline::owned_ids() const {
   return impl_->output->owned_ids();
 }
-const OutputCounters& Pipeline::output_counters() const noexcept {
-  return impl_->output->counters();
-}
 std::vector<OutputMessageCount> Pipeline::output_message_counts() const {
   return impl_->output->message_counts();
 }

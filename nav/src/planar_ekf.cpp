@@ -28,22 +28,6 @@ double gyro_rate_ib_z(const PlanarEkfState& x, const PlanarInputs& u) noexcept {
 
 }  // namespace
 
-std::string_view planar_sensor_name(PlanarSensor s) noexcept {
-  switch (s) {
-    case PlanarSensor::kGnssPosition:
-      return "gnss_position";
-    case PlanarSensor::kGnssVelocity:
-      return "gnss_velocity";
-    case PlanarSensor::kOdometryYawRate:
-      return "odometry_yaw_rate";
-    case PlanarSensor::kZeroRate:
-      return "zero_rate";
-    case PlanarSensor::kHeading:
-      return "heading";
-  }
-  return "unknown";
-}
-
 PlanarEkfProcessNoise planar_process_noise_from_imu(const ImuSensorConfig& imu) noexcept {
   PlanarEkfProcessNoise n;
   const InertialTriadErrors& g = imu.gyro;

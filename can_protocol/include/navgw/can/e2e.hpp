@@ -216,7 +216,6 @@ class E2eProtector {
   explicit E2eProtector(const E2eProfile& profile, std::uint32_t first_counter = 0);
   // False (frame unchanged) if !codec().carries_fields(frame).
   bool protect(Frame& frame) noexcept;
-  [[nodiscard]] std::uint32_t next_counter() const noexcept { return next_counter_; }
   [[nodiscard]] const E2eCodec& codec() const noexcept { return codec_; }
 
  private:

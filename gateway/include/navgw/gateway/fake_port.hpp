@@ -28,8 +28,7 @@ class FakeCanPort final : public CanPort {
   [[nodiscard]] const std::string& interface_name() const noexcept override { return interface_; }
 
   // Test controls.
-  void inject(const can::TimedFrame& frame);     // delivered asynchronously, in injection order
-  void inject_health(const HealthEvent& event);  // delivered asynchronously
+  void inject(const can::TimedFrame& frame);  // delivered asynchronously, in injection order
   void set_tx_capacity(std::size_t frames) { tx_capacity_ = frames; }  // beyond it sends are dropped
   [[nodiscard]] const std::vector<can::Frame>& sent() const noexcept { return sent_; }
 

@@ -88,12 +88,10 @@ class Pipeline {
   void set_tx_dropped(std::uint64_t dropped) noexcept { diagnostics_.tx_dropped = dropped; }
 
   [[nodiscard]] const PipelineCounters& counters() const noexcept { return counters_; }
-  [[nodiscard]] const OutputCounters& output_counters() const noexcept;
   [[nodiscard]] std::vector<OutputMessageCount> output_message_counts() const;
   [[nodiscard]] std::vector<MessageCount> message_counts() const;
   // The solution of the latest output slot: what the output frames last published.
   [[nodiscard]] const Solution& solution() const noexcept { return solution_; }
-  [[nodiscard]] std::int64_t epoch_ns() const noexcept { return epoch_ns_; }
 
  private:
   struct Impl;

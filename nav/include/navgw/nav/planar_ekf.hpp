@@ -42,7 +42,6 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <string_view>
 
 #include <Eigen/Core>
 
@@ -123,7 +122,6 @@ inline constexpr std::size_t kPlanarSensorCount = 5;
 constexpr std::size_t sensor_index(PlanarSensor s) noexcept {
   return static_cast<std::size_t>(s);
 }
-[[nodiscard]] std::string_view planar_sensor_name(PlanarSensor s) noexcept;
 
 struct PlanarEkfConfig {
   PlanarEkfProcessNoise process;
