@@ -4,6 +4,7 @@
 add_library(navgw_gateway
   src/socketcan_port.cpp
   src/fake_port.cpp
+  src/toml_reader.cpp
   src/config.cpp
   src/navigator_factory.cpp
   src/output.cpp
@@ -26,6 +27,7 @@ if(NAVGW_BUILD_TESTS)
     SOURCES
       tests/fake_port_test.cpp
       tests/state_file_test.cpp
+      tests/toml_reader_test.cpp
       tests/config_test.cpp
       tests/pipeline_test.cpp
       tests/solution_decoder_test.cpp

@@ -2,274 +2,70 @@
 
 #include <fmt/format.h>
 
-#include <toml++/toml.h>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <numbers>
-#include <set>
+#include <optional>
 #include <sstream>
+#include <string_view>
 
 namespace navgw::gw {
 namespace {
 
-std::string location(const std::filesystem::path& file, const toml::source_region& r) {
-  return fmt::format("{}:{}:{}", file.string(), r.begin.line, r.begin.column);
+// A DBC signal: "MESSAGE.SIGNAL", optionally with a leading '-'.
+SignalRef parse_signal(const TomlTable& t, std::string_view key, const std::string& text) {
+  SignalRef ref;
+  ref.key = t.key_path(key);
+  ref.where = t.location_of(key);
+  std::string name = text;
+  if (!name.empty() && name.front() == '-') {
+    ref.sign = -1.0;
+    name.erase(0, 1);
+  }
+  const std::size_t dot = name.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == name.size() ||
+      name.find('.', dot + 1) != std::string::npos) {
+    t.fail_at(key,
+              fmt::format("expected \"MESSAGE.SIGNAL\" (optionally with a leading '-'), found \"{}\"", text));
+  }
+  ref.message = name.substr(0, dot);
+  ref.signal = name.substr(dot + 1);
+  return ref;
 }
 
-// Reads one TOML table, remembering which keys were consumed so that finish() can reject the rest.
-class Table {
- public:
-  Table(const toml::table& table, std::string path, const std::filesystem::path& file)
-      : table_(table), path_(std::move(path)), file_(file) {}
+SignalRef signal(TomlTable& t, std::string_view key) {
+  return parse_signal(t, key, t.req_string(key));
+}
 
-  [[noreturn]] void fail(const toml::node& node, const std::string& key, const std::string& what) const {
-    throw ConfigError(fmt::format("{}: {}: {}", location(file_, node.source()), key_path(key), what));
-  }
-  [[noreturn]] void fail_here(const std::string& what) const {
-    throw ConfigError(fmt::format("{}: {}: {}", location(file_, table_.source()),
-                                  path_.empty() ? "(top level)" : path_, what));
-  }
-  [[nodiscard]] std::string key_path(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
+std::optional<SignalRef> opt_signal(TomlTable& t, std::string_view key) {
+  const std::optional<std::string> text = t.maybe_string(key);
+  return text ? std::optional<SignalRef>(parse_signal(t, key, *text)) : std::nullopt;
+}
 
-  const toml::node* get(const std::string& key) {
-    used_.insert(key);
-    return table_.get(key);
-  }
-  bool has(const std::string& key) const { return table_.contains(key); }
+const TomlTable::Choices<RateUnit> kRateUnits{{"deg/s", RateUnit::kDegps}, {"rad/s", RateUnit::kRadps}};
+const TomlTable::Choices<AccelUnit> kAccelUnits{{"m/s^2", AccelUnit::kMps2}, {"g", AccelUnit::kG}};
 
-  const toml::node& require(const std::string& key) {
-    const toml::node* n = get(key);
-    if (n == nullptr) fail_here(fmt::format("missing required key '{}'", key));
-    return *n;
-  }
-
-  std::string string(const toml::node& n, const std::string& key) const {
-    const auto* s = n.as_string();
-    if (s == nullptr) fail(n, key, fmt::format("expected a string, found {}", type_name(n)));
-    return s->get();
-  }
-  double number(const toml::node& n, const std::string& key) const {
-    if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
-    if (const auto* f = n.as_floating_point()) {
-      if (!std::isfinite(f->get())) fail(n, key, "expected a finite number");
-      return f->get();
-    }
-    fail(n, key, fmt::format("expected a number, found {}", type_name(n)));
-  }
-  bool boolean(const toml::node& n, const std::string& key) const {
-    const auto* b = n.as_boolean();
-    if (b == nullptr) fail(n, key, fmt::format("expected true or false, found {}", type_name(n)));
-    return b->get();
-  }
-
-  std::string req_string(const std::string& key) { return string(require(key), key); }
-  std::string opt_string(const std::string& key, std::string fallback) {
-    const toml::node* n = get(key);
-    return n != nullptr ? string(*n, key) : fallback;
-  }
-  double req_number(const std::string& key) { return number(require(key), key); }
-  double opt_number(const std::string& key, double fallback) {
-    const toml::node* n = get(key);
-    return n != nullptr ? number(*n, key) : fallback;
-  }
-  std::optional<double> maybe_number(const std::string& key) {
-    const toml::node* n = get(key);
-    return n != nullptr ? std::optional<double>(number(*n, key)) : std::nullopt;
-  }
-  double req_positive(const std::string& key) {
-    const toml::node& n = require(key);
-    const double v = number(n, key);
-    if (!(v > 0)) fail(n, key, fmt::format("must be positive, found {}", v));
-    return v;
-  }
-  double opt_positive(const std::string& key, double fallback) {
-    if (!has(key)) {
-      used_.insert(key);
-      return fallback;
-    }
-    return req_positive(key);
-  }
-  bool opt_bool(const std::string& key, bool fallback) {
-    const toml::node* n = get(key);
-    return n != nullptr ? boolean(*n, key) : fallback;
-  }
-
-  template <typename E>
-  E choice(const toml::node& n, const std::string& key,
-           std::initializer_list<std::pair<const char*, E>> options) const {
-    const std::string v = string(n, key);
-    std::string list;
-    for (const auto& [name, value] : options) {
-      if (v == name) return value;
-      list += fmt::format("{}\"{}\"", list.empty() ? "" : ", ", name);
-    }
-    fail(n, key, fmt::format("expected one of {}, found \"{}\"", list, v));
-  }
-  template <typename E>
-  E opt_choice(const std::string& key, E fallback, std::initializer_list<std::pair<const char*, E>> options) {
-    const toml::node* n = get(key);
-    return n != nullptr ? choice(*n, key, options) : fallback;
-  }
-  template <typename E>
-  E req_choice(const std::string& key, std::initializer_list<std::pair<const char*, E>> options) {
-    return choice(require(key), key, options);
-  }
-
-  template <std::size_t N>
-  std::array<double, N> number_array(const std::string& key, std::array<double, N> fallback) {
-    const toml::node* n = get(key);
-    if (n == nullptr) return fallback;
-    const auto* a = n->as_array();
-    if (a == nullptr || a->size() != N) fail(*n, key, fmt::format("expected an array of {} numbers", N));
-    std::array<double, N> out{};
-    for (std::size_t i = 0; i < N; ++i)
-      out[i] = number(*a->get(i), fmt::format("{}[{}]", key, i));
-    return out;
-  }
-
-  std::vector<std::string> string_list(const std::string& key) {
-    const toml::node* n = get(key);
-    std::vector<std::string> out;
-    if (n == nullptr) return out;
-    if (n->is_string()) return {string(*n, key)};
-    const auto* a = n->as_array();
-    if (a == nullptr) fail(*n, key, "expected a string or an array of strings");
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const toml::node& e = *a->get(i);
-      if (const auto* integer = e.as_integer()) {
-        out.push_back(std::to_string(integer->get()));
-      } else {
-        out.push_back(string(e, fmt::format("{}[{}]", key, i)));
-      }
-    }
-    return out;
-  }
-
-  SignalRef signal(const std::string& key) {
-    const toml::node& n = require(key);
-    return parse_signal(n, key);
-  }
-  std::optional<SignalRef> opt_signal(const std::string& key) {
-    const toml::node* n = get(key);
-    if (n == nullptr) return std::nullopt;
-    return parse_signal(*n, key);
-  }
-
-  std::optional<Table> sub(const std::string& key) {
-    const toml::node* n = get(key);
-    if (n == nullptr) return std::nullopt;
-    const auto* t = n->as_table();
-    if (t == nullptr) fail(*n, key, fmt::format("expected a table, found {}", type_name(*n)));
-    return Table(*t, key_path(key), file_);
-  }
-
-  std::filesystem::path path_value(const std::string& key) {
-    const toml::node& n = require(key);
-    return resolve(string(n, key));
-  }
-  std::filesystem::path resolve(const std::string& text) const {
-    std::filesystem::path p(text);
-    return p.is_absolute() ? p : (file_.parent_path() / p).lexically_normal();
-  }
-
-  // Every key present but never asked for is a mistake (a typo or a key of another section).
-  void finish() const {
-    for (const auto& [key, node] : table_) {
-      const std::string k(key.str());
-      if (used_.count(k) == 0) {
-        throw ConfigError(fmt::format("{}: {}: unknown key", location(file_, key.source()), key_path(k)));
-      }
-    }
-  }
-
-  const toml::table& raw() const { return table_; }
-  const std::filesystem::path& file() const { return file_; }
-  const std::string& path() const { return path_; }
-
- private:
-  static std::string type_name(const toml::node& n) {
-    switch (n.type()) {
-      case toml::node_type::table:
-        return "a table";
-      case toml::node_type::array:
-        return "an array";
-      case toml::node_type::string:
-        return "a string";
-      case toml::node_type::integer:
-        return "an integer";
-      case toml::node_type::floating_point:
-        return "a float";
-      case toml::node_type::boolean:
-        return "a boolean";
-      default:
-        return "a date/time";
-    }
-  }
-
-  SignalRef parse_signal(const toml::node& n, const std::string& key) const {
-    std::string text = string(n, key);
-    SignalRef ref;
-    ref.key = key_path(key);
-    ref.where = location(file_, n.source());
-    if (!text.empty() && text.front() == '-') {
-      ref.sign = -1.0;
-      text.erase(0, 1);
-    }
-    const std::size_t dot = text.find('.');
-    if (dot == std::string::npos || dot == 0 || dot + 1 == text.size() ||
-        text.find('.', dot + 1) != std::string::npos) {
-      fail(n, key,
-           fmt::format("expected \"MESSAGE.SIGNAL\" (optionally with a leading '-'), found \"{}\"",
-                       string(n, key)));
-    }
-    ref.message = text.substr(0, dot);
-    ref.signal = text.substr(dot + 1);
-    return ref;
-  }
-
-  const toml::table& table_;
-  std::string path_;
-  std::filesystem::path file_;
-  std::set<std::string> used_;
-};
-
-constexpr std::initializer_list<std::pair<const char*, RateUnit>> kRateUnits{{"deg/s", RateUnit::kDegps},
-                                                                             {"rad/s", RateUnit::kRadps}};
-constexpr std::initializer_list<std::pair<const char*, AccelUnit>> kAccelUnits{{"m/s^2", AccelUnit::kMps2},
-                                                                               {"g", AccelUnit::kG}};
-
-std::string bus_of(Table& t, const Config& c) {
-  const toml::node& n = t.require("bus");
-  std::string name = t.string(n, "bus");
-  if (c.find_bus(name) == nullptr) t.fail(n, "bus", fmt::format("no [[bus]] named \"{}\"", name));
+std::string bus_of(TomlTable& t, const Config& c) {
+  std::string name = t.req_string("bus");
+  if (c.find_bus(name) == nullptr) t.fail_at("bus", fmt::format("no [[bus]] named \"{}\"", name));
   return name;
 }
 
 // inputs.<sensor>.delay_s: the sensor's latency, within [0, 1] s.
-double delay_of(Table& t) {
+double delay_of(TomlTable& t) {
   const double d = t.opt_number("delay_s", 0.0);
-  if (d < 0.0 || d > 1.0) t.fail(*t.get("delay_s"), "delay_s", "must be within [0, 1] s");
+  if (d < 0.0 || d > 1.0) t.fail_at("delay_s", "must be within [0, 1] s");
   return d;
 }
 
-void read_buses(Table& top, Config& c) {
-  const toml::node* n = top.get("bus");
-  if (n == nullptr) top.fail_here("missing required [[bus]] array of tables");
-  const auto* arr = n->as_array();
-  if (arr == nullptr || arr->empty()) top.fail(*n, "bus", "expected one or more [[bus]] tables");
-  for (std::size_t i = 0; i < arr->size(); ++i) {
-    const toml::node& e = *arr->get(i);
-    const auto* tbl = e.as_table();
-    if (tbl == nullptr) top.fail(e, "bus", "expected [[bus]] tables");
-    Table t(*tbl, fmt::format("bus[{}]", i), top.file());
+void read_buses(TomlTable& top, Config& c) {
+  top.required_tables("bus", [&](TomlTable& t) {
     BusConfig b;
     b.name = t.req_string("name");
-    if (c.find_bus(b.name) != nullptr)
-      t.fail(t.require("name"), "name", fmt::format("duplicate bus name \"{}\"", b.name));
+    if (c.find_bus(b.name) != nullptr) t.fail_at("name", fmt::format("duplicate bus name \"{}\"", b.name));
     b.interface = t.req_string("interface");
     b.log_interface = t.opt_string("log_interface", b.interface);
     for (const std::string& d : t.string_list("dbc"))
@@ -286,18 +82,16 @@ void read_buses(Table& top, Config& c) {
     if (t.has("receive_buffer_bytes")) {
       const double bytes = t.req_positive("receive_buffer_bytes");
       if (bytes != std::floor(bytes) || bytes > std::numeric_limits<int>::max())
-        t.fail(t.require("receive_buffer_bytes"), "receive_buffer_bytes",
-               fmt::format("expected a whole number of bytes up to {}, found {}",
-                           std::numeric_limits<int>::max(), bytes));
+        t.fail_at("receive_buffer_bytes", fmt::format("expected a whole number of bytes up to {}, found {}",
+                                                      std::numeric_limits<int>::max(), bytes));
       b.receive_buffer_bytes = static_cast<int>(bytes);
     }
-    t.finish();
     c.buses.push_back(std::move(b));
-  }
+  });
 }
 
-void read_inputs(Table& top, Config& c) {
-  std::optional<Table> inputs = top.sub("inputs");
+void read_inputs(TomlTable& top, Config& c) {
+  std::optional<TomlTable> inputs = top.sub("inputs");
   if (!inputs) top.fail_here("missing required table [inputs]");
   if (auto t = inputs->sub("wheels")) {
     WheelsConfig w;
@@ -308,7 +102,7 @@ void read_inputs(Table& top, Config& c) {
     static constexpr std::array<const char*, 4> kNames{"front_left", "front_right", "rear_left",
                                                        "rear_right"};
     for (std::size_t i = 0; i < 4; ++i)
-      w.wheel[i] = t->opt_signal(kNames[i]);
+      w.wheel[i] = opt_signal(*t, kNames[i]);
     if (w.kind == WheelInput::kSpeed) {
       w.unit = t->req_choice<SpeedUnit>("unit", {{"km/h", SpeedUnit::kKmh},
                                                  {"m/s", SpeedUnit::kMps},
@@ -320,12 +114,12 @@ void read_inputs(Table& top, Config& c) {
       w.ticks_per_revolution = t->req_positive("ticks_per_revolution");
       const double bits = t->req_number("counter_bits");
       if (bits < 1 || bits > 32 || bits != std::floor(bits))
-        t->fail(t->require("counter_bits"), "counter_bits", "must be an integer 1..32");
+        t->fail_at("counter_bits", "must be an integer 1..32");
       w.counter_bits = static_cast<unsigned>(bits);
       static constexpr std::array<const char*, 4> kDirs{"direction_front_left", "direction_front_right",
                                                         "direction_rear_left", "direction_rear_right"};
       for (std::size_t i = 0; i < 4; ++i)
-        w.direction[i] = t->opt_signal(kDirs[i]);
+        w.direction[i] = opt_signal(*t, kDirs[i]);
     }
     if (!w.wheel[2] && !w.wheel[0]) t->fail_here("needs at least the two wheels of one axle");
     t->finish();
@@ -337,8 +131,8 @@ void read_inputs(Table& top, Config& c) {
     m.delay_s = delay_of(*t);
     m.gyro_unit = t->req_choice<RateUnit>("gyro_unit", kRateUnits);
     m.accel_unit = t->req_choice<AccelUnit>("accel_unit", kAccelUnits);
-    m.gyro = {t->signal("gyro_x"), t->signal("gyro_y"), t->signal("gyro_z")};
-    m.accel = {t->signal("accel_x"), t->signal("accel_y"), t->signal("accel_z")};
+    m.gyro = {signal(*t, "gyro_x"), signal(*t, "gyro_y"), signal(*t, "gyro_z")};
+    m.accel = {signal(*t, "accel_x"), signal(*t, "accel_y"), signal(*t, "accel_z")};
     if (t->has("gyro_range")) m.gyro_range = t->req_positive("gyro_range");
     if (t->has("accel_range")) m.accel_range = t->req_positive("accel_range");
     t->finish();
@@ -348,10 +142,10 @@ void read_inputs(Table& top, Config& c) {
     EscConfig e;
     e.bus = bus_of(*t, c);
     e.delay_s = delay_of(*t);
-    e.yaw_rate = t->signal("yaw_rate");
+    e.yaw_rate = signal(*t, "yaw_rate");
     e.yaw_rate_unit = t->req_choice<RateUnit>("yaw_rate_unit", kRateUnits);
-    e.accel_x = t->opt_signal("accel_x");
-    e.accel_y = t->opt_signal("accel_y");
+    e.accel_x = opt_signal(*t, "accel_x");
+    e.accel_y = opt_signal(*t, "accel_y");
     if (e.accel_x || e.accel_y) e.accel_unit = t->req_choice<AccelUnit>("accel_unit", kAccelUnits);
     t->finish();
     c.esc = std::move(e);
@@ -360,7 +154,7 @@ void read_inputs(Table& top, Config& c) {
     BaroConfigFile b;
     b.bus = bus_of(*t, c);
     b.delay_s = delay_of(*t);
-    b.pressure = t->signal("pressure");
+    b.pressure = signal(*t, "pressure");
     b.unit = t->req_choice<PressureUnit>(
         "unit", {{"Pa", PressureUnit::kPa}, {"hPa", PressureUnit::kHpa}, {"kPa", PressureUnit::kKpa}});
     b.mode = t->opt_choice("mode", BaroModeConfig::kReference,
@@ -376,10 +170,11 @@ void read_inputs(Table& top, Config& c) {
     MagConfig m;
     m.bus = bus_of(*t, c);
     m.delay_s = delay_of(*t);
-    m.axis = {t->signal("x"), t->signal("y"), t->signal("z")};
+    m.axis = {signal(*t, "x"), signal(*t, "y"), signal(*t, "z")};
     m.declination_deg = t->opt_number("declination_deg", 0.0);
-    m.hard_iron = t->number_array<3>("hard_iron", {0, 0, 0});
-    const std::array<double, 9> si = t->number_array<9>("soft_iron", {1, 0, 0, 0, 1, 0, 0, 0, 1});
+    m.hard_iron = t->maybe_numbers<3>("hard_iron").value_or(std::array<double, 3>{0, 0, 0});
+    const std::array<double, 9> si =
+        t->maybe_numbers<9>("soft_iron").value_or(std::array<double, 9>{1, 0, 0, 0, 1, 0, 0, 0, 1});
     for (std::size_t r = 0; r < 3; ++r)
       for (std::size_t k = 0; k < 3; ++k)
         m.soft_iron[r][k] = si[r * 3 + k];
@@ -390,7 +185,7 @@ void read_inputs(Table& top, Config& c) {
     GearConfig g;
     g.bus = bus_of(*t, c);
     g.delay_s = delay_of(*t);
-    g.signal = t->signal("signal");
+    g.signal = signal(*t, "signal");
     g.reverse = t->string_list("reverse");
     if (g.reverse.empty())
       t->fail_here("missing required key 'reverse' (the values or labels meaning reverse)");
@@ -403,7 +198,7 @@ void read_inputs(Table& top, Config& c) {
     SteeringConfig s;
     s.bus = bus_of(*t, c);
     s.delay_s = delay_of(*t);
-    s.signal = t->signal("signal");
+    s.signal = signal(*t, "signal");
     s.ratio = t->req_positive("ratio");
     t->finish();
     c.steering = std::move(s);
@@ -411,13 +206,13 @@ void read_inputs(Table& top, Config& c) {
   if (auto t = inputs->sub("gnss")) {
     GnssConfig g;
     g.bus = bus_of(*t, c);
-    g.latitude = t->signal("latitude");
-    g.longitude = t->signal("longitude");
-    g.altitude = t->opt_signal("altitude");
-    g.vel_n = t->opt_signal("vel_n");
-    g.vel_e = t->opt_signal("vel_e");
-    g.vel_d = t->opt_signal("vel_d");
-    g.fix = t->opt_signal("fix");
+    g.latitude = signal(*t, "latitude");
+    g.longitude = signal(*t, "longitude");
+    g.altitude = opt_signal(*t, "altitude");
+    g.vel_n = opt_signal(*t, "vel_n");
+    g.vel_e = opt_signal(*t, "vel_e");
+    g.vel_d = opt_signal(*t, "vel_d");
+    g.fix = opt_signal(*t, "fix");
     if (g.fix) g.min_fix = t->req_number("min_fix");
     g.position_sigma_m = t->opt_positive("position_sigma_m", g.position_sigma_m);
     g.height_sigma_m = t->opt_positive("height_sigma_m", g.height_sigma_m);
@@ -446,15 +241,9 @@ const BusConfig* Config::find_bus(const std::string& name) const noexcept {
 }
 
 Config parse_config(std::string_view text, const std::filesystem::path& file) {
-  toml::table root;
-  try {
-    root = toml::parse(text, file.string());
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}: {}", location(file, e.source()), e.description()));
-  }
+  TomlTable top = TomlTable::parse(text, file, TomlDialect::kConfig);
   Config c;
   c.file = file;
-  Table top(root, "", file);
   read_buses(top, c);
 
   if (auto t = top.sub("navigation")) {
@@ -477,7 +266,7 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
     t->finish();
   }
   {
-    std::optional<Table> t = top.sub("init");
+    std::optional<TomlTable> t = top.sub("init");
     if (!t) top.fail_here("missing required table [init] (initial position and heading)");
     c.init.source = t->req_choice<InitSource>(
         "source",
@@ -485,12 +274,10 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
     // Position and heading are needed for "config", and as the fallback when no stored state exists.
     const bool need_pose = c.init.source != InitSource::kGnss;
     if (need_pose || t->has("latitude_deg")) {
-      const toml::node& lat = t->require("latitude_deg");
-      c.init.latitude_deg = t->number(lat, "latitude_deg");
-      if (std::abs(c.init.latitude_deg) > 90) t->fail(lat, "latitude_deg", "must be within [-90, 90]");
-      const toml::node& lon = t->require("longitude_deg");
-      c.init.longitude_deg = t->number(lon, "longitude_deg");
-      if (std::abs(c.init.longitude_deg) > 180) t->fail(lon, "longitude_deg", "must be within [-180, 180]");
+      c.init.latitude_deg = t->req_number("latitude_deg");
+      if (std::abs(c.init.latitude_deg) > 90) t->fail_at("latitude_deg", "must be within [-90, 90]");
+      c.init.longitude_deg = t->req_number("longitude_deg");
+      if (std::abs(c.init.longitude_deg) > 180) t->fail_at("longitude_deg", "must be within [-180, 180]");
       c.init.height_m = t->req_number("height_m");
     }
     if (need_pose || t->has("heading_deg")) {
@@ -500,8 +287,7 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
     }
     if (t->has("heading_sigma_deg")) {
       c.init.heading_sigma_deg = t->req_positive("heading_sigma_deg");
-      if (c.init.heading_sigma_deg > 180.0)
-        t->fail(*t->get("heading_sigma_deg"), "heading_sigma_deg", "must be within (0, 180]");
+      if (c.init.heading_sigma_deg > 180.0) t->fail_at("heading_sigma_deg", "must be within (0, 180]");
     }
     if (t->has("state_file")) c.init.state_file = t->path_value("state_file");
     if (c.init.source == InitSource::kStored && !c.init.state_file)
@@ -509,46 +295,43 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
     t->finish();
   }
   {
-    std::optional<Table> t = top.sub("vehicle");
+    std::optional<TomlTable> t = top.sub("vehicle");
     if (!t) top.fail_here("missing required table [vehicle]");
     c.vehicle.wheelbase_m = t->req_positive("wheelbase_m");
     c.vehicle.track_front_m = t->req_positive("track_front_m");
     c.vehicle.track_rear_m = t->req_positive("track_rear_m");
     c.vehicle.wheel_radius_m = t->opt_positive("wheel_radius_m", 0.0);
-    c.vehicle.wheel_scale = t->number_array<4>("wheel_scale", {1, 1, 1, 1});
+    c.vehicle.wheel_scale = t->maybe_numbers<4>("wheel_scale").value_or(std::array<double, 4>{1, 1, 1, 1});
     c.vehicle.speed_wheels = t->opt_choice<std::string>(
         "speed_wheels", "rear", {{"rear", "rear"}, {"front", "front"}, {"all", "all"}});
     c.vehicle.turn_compensation = t->opt_choice<std::string>(
         "turn_compensation", "lever_arm", {{"lever_arm", "lever_arm"}, {"axle_average", "axle_average"}});
-    c.vehicle.imu_mounting_deg = t->number_array<3>("imu_mounting_deg", {0, 0, 0});
+    c.vehicle.imu_mounting_deg =
+        t->maybe_numbers<3>("imu_mounting_deg").value_or(std::array<double, 3>{0, 0, 0});
     t->finish();
   }
   read_inputs(top, c);
   {
-    std::optional<Table> t = top.sub("output");
+    std::optional<TomlTable> t = top.sub("output");
     if (!t) top.fail_here("missing required table [output]");
     c.output.bus = bus_of(*t, c);
     c.output.dbc = t->path_value("dbc");
     c.output.fd_single_frame = t->opt_bool("fd_single_frame", false);
     if (auto msgs = t->sub("messages")) {
-      for (const auto& [key, node] : msgs->raw()) {
-        const std::string name(key.str());
-        (void)msgs->get(name);
-        const auto* tbl = node.as_table();
-        if (tbl == nullptr) msgs->fail(node, name, "expected a table of message settings");
-        Table m(*tbl, msgs->key_path(name), msgs->file());
+      for (const std::string& name : msgs->keys()) {
+        if (!msgs->has_table(name)) msgs->fail_at(name, "expected a table of message settings");
+        TomlTable m = *msgs->sub(name);
         OutputMessageConfig oc;
-        if (const toml::node* id = m.get("id")) {
-          const double v = m.number(*id, "id");
-          if (v < 0 || v > 0x1FFFFFFF || v != std::floor(v))
-            m.fail(*id, "id", "must be an integer CAN id (0..0x1FFFFFFF)");
-          oc.id = static_cast<std::uint32_t>(v);
+        if (const std::optional<double> v = m.maybe_number("id")) {
+          if (*v < 0 || *v > 0x1FFFFFFF || *v != std::floor(*v))
+            m.fail_at("id", "must be an integer CAN id (0..0x1FFFFFFF)");
+          oc.id = static_cast<std::uint32_t>(*v);
         }
         if (m.has("extended")) oc.extended = m.opt_bool("extended", false);
         if (m.has("rate_hz")) oc.rate_hz = m.req_positive("rate_hz");
         oc.enabled = m.opt_bool("enabled", true);
         if (oc.id && !oc.extended.value_or(false) && *oc.id > 0x7FF)
-          m.fail(*m.get("id"), "id", "above 0x7FF: set extended = true for a 29-bit id");
+          m.fail_at("id", "above 0x7FF: set extended = true for a 29-bit id");
         m.finish();
         c.output.messages[name] = oc;
       }

@@ -179,5 +179,15 @@ TEST(Config, OutputMessageOverridesAreValidated) {
       std::string::npos);
 }
 
+TEST(Config, BusesAreARequiredArrayOfTables) {
+  const std::string no_bus =
+      replace(base_config(),
+              "[[bus]]\nname = \"vehicle\"\ninterface = \"vcan0\"\ndbc = \"vehicle_sensors.dbc\"\n", "");
+  EXPECT_EQ(error_of(no_bus).substr(error_of(no_bus).find(": ")),
+            ": (top level): missing required [[bus]] array of tables");
+  EXPECT_EQ(error_of("bus = []\n"), "/cfg/test.toml:1:7: bus: expected one or more [[bus]] tables");
+  EXPECT_EQ(error_of("bus = [1]\n"), "/cfg/test.toml:1:8: bus: expected [[bus]] tables");
+}
+
 }  // namespace
 }  // namespace navgw::gw

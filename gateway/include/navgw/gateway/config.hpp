@@ -9,18 +9,13 @@
 #include <filesystem>
 #include <map>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "navgw/fusion/calibration.hpp"
+#include "navgw/gateway/toml_reader.hpp"
 
 namespace navgw::gw {
-
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // A DBC signal named in the configuration: "MESSAGE.SIGNAL", optionally "-MESSAGE.SIGNAL" to flip its sign
 // (axis remapping: e.g. gyro_z = "-KINEMATICS.YAW_RATE" for a yaw rate positive to the left).
