@@ -1,6 +1,7 @@
 # tools: offline work on logs and trajectories — replay and its output files, trajectory I/O, truth
-# comparison, summary, plots, evaluation, latency, log tools, column expressions, the offline INS and
-# the DBC commands. Errors are reported to the caller; the CLI (cli/) maps them to exit codes.
+# comparison, summary, plots, evaluation, latency, log tools, column expressions, the offline INS, the
+# DBC commands and the simulator's scenarios. Errors are reported to the caller; the CLI (cli/) maps
+# them to exit codes.
 add_library(navgw_tools
   src/column_expression.cpp
   src/dbc_commands.cpp
@@ -11,6 +12,7 @@ add_library(navgw_tools
   src/plots.cpp
   src/replay.cpp
   src/replay_files.cpp
+  src/scenario_file.cpp
   src/summary.cpp
   src/text_escape.cpp
   src/trajectory_io.cpp
@@ -19,7 +21,7 @@ add_library(navgw_tools
 add_library(navgw::tools ALIAS navgw_tools)
 target_include_directories(navgw_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(navgw_tools
-  PUBLIC navgw::gateway navgw::can_protocol navgw::fusion navgw::nav Threads::Threads
+  PUBLIC navgw::gateway navgw::can_protocol navgw::fusion navgw::sim navgw::nav Threads::Threads
   PRIVATE navgw::warnings fmt::fmt)
 
 navgw_add_benchmark(gateway_replay_bench SOURCES bench/replay_bench.cpp LIBS navgw::tools navgw::cli CLI11::CLI11)

@@ -90,10 +90,8 @@ std::string_view imu_grade_name(ImuGrade grade) noexcept {
 }
 
 std::optional<ImuGrade> parse_imu_grade(std::string_view name) noexcept {
-  for (ImuGrade g : {ImuGrade::kConsumer, ImuGrade::kIndustrial, ImuGrade::kTactical, ImuGrade::kNavigation,
-                     ImuGrade::kAutomotiveEsc}) {
+  for (ImuGrade g : kImuGrades)
     if (name == imu_grade_name(g)) return g;
-  }
   return std::nullopt;
 }
 

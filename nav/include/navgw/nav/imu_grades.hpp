@@ -59,6 +59,9 @@ struct ImuSensorConfig {
 };
 
 enum class ImuGrade : std::uint8_t { kConsumer, kIndustrial, kTactical, kNavigation, kAutomotiveEsc };
+inline constexpr std::array<ImuGrade, 5> kImuGrades{ImuGrade::kConsumer, ImuGrade::kIndustrial,
+                                                    ImuGrade::kTactical, ImuGrade::kNavigation,
+                                                    ImuGrade::kAutomotiveEsc};
 
 // Representative parameter sets (docs nav-notes table; turn-on sigma = "tuned sigma" where it gives one):
 //  consumer MEMS (ICM-20602 class): gyro 200 deg/h turn-on, 10 deg/h instability, ARW 0.2 deg/sqrt(h),
