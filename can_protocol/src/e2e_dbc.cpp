@@ -13,6 +13,13 @@ constexpr std::array<std::pair<std::string_view, E2eAlgorithmName>, 5> kAlgorith
     {"xor", E2eAlgorithmName::kXor},
     {"toyota", E2eAlgorithmName::kToyota},
 }};
+static_assert(
+    [] {
+      for (std::size_t i = 0; i < kAlgorithms.size(); ++i)
+        if (kAlgorithms[i].second != kE2eAlgorithms.at(i)) return false;
+      return kAlgorithms.size() == kE2eAlgorithms.size();
+    }(),
+    "kE2eAlgorithms lists the algorithms in the order of their labels");
 
 const Signal* find_any(const Message& m, std::string_view a, std::string_view b) noexcept {
   const Signal* s = m.find_signal(a);

@@ -273,7 +273,7 @@ TEST(InsMode, ReplayOfASimulatedDriveWithGnssNavigatesOnTheFilter) {
                               "' 2>/dev/null";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   const Config config = load_config(ins_config());
-  EXPECT_EQ(config.navigation.mode, "ins");
+  EXPECT_EQ(config.navigation.mode, NavigationMode::kFilter);
   ReplayOptions o;
   o.log = log;
   o.truth = truth;

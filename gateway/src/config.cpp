@@ -72,13 +72,12 @@ void read_buses(TomlTable& top, Config& c) {
       b.dbc.push_back(t.resolve(d));
     if (b.dbc.empty()) t.fail_here("missing required key 'dbc' (one path or a list of paths)");
     b.fd = t.opt_bool("fd", false);
-    b.e2e_fallback = t.opt_choice<std::string>("e2e_fallback", "none",
-                                               {{"none", "none"},
-                                                {"crc8_sae_j1850", "crc8_sae_j1850"},
-                                                {"crc8h2f", "crc8h2f"},
-                                                {"xor", "xor"},
-                                                {"toyota", "toyota"}});
-    b.j1939 = t.opt_choice<std::string>("j1939", "auto", {{"auto", "auto"}, {"all", "all"}, {"off", "off"}});
+    b.e2e_fallback = t.maybe_choice_of("e2e_fallback", can::kE2eAlgorithms, can::to_string)
+                         .value_or(can::E2eAlgorithmName::kNone);
+    b.j1939 = t.opt_choice("j1939", can::J1939Lookup::kAuto,
+                           {{"auto", can::J1939Lookup::kAuto},
+                            {"all", can::J1939Lookup::kAllExtended},
+                            {"off", can::J1939Lookup::kOff}});
     if (t.has("receive_buffer_bytes")) {
       const double bytes = t.req_positive("receive_buffer_bytes");
       if (bytes != std::floor(bytes) || bytes > std::numeric_limits<int>::max())
@@ -246,15 +245,14 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
   c.file = file;
   read_buses(top, c);
 
+  std::optional<NavigationMode> mode;  // nullopt: "auto", resolved below
+  std::optional<nav::ImuGrade> imu_grade;
   if (auto t = top.sub("navigation")) {
-    c.navigation.mode = t->opt_choice<std::string>(
-        "mode", "auto", {{"auto", "auto"}, {"dead_reckoning", "dead_reckoning"}, {"ins", "ins"}});
-    c.navigation.imu_grade = t->opt_choice<std::string>("imu_grade", "",
-                                                        {{"consumer", "consumer"},
-                                                         {"industrial", "industrial"},
-                                                         {"tactical", "tactical"},
-                                                         {"navigation", "navigation"},
-                                                         {"esc", "esc"}});
+    mode = t->opt_choice<std::optional<NavigationMode>>("mode", std::nullopt,
+                                                        {{"auto", std::nullopt},
+                                                         {"dead_reckoning", NavigationMode::kDeadReckoning},
+                                                         {"ins", NavigationMode::kFilter}});
+    imu_grade = t->maybe_choice_of("imu_grade", nav::kImuGrades, nav::imu_grade_name);
     c.navigation.heading = t->opt_choice("heading", HeadingSourceConfig::kGyro,
                                          {{"gyro", HeadingSourceConfig::kGyro},
                                           {"odometry", HeadingSourceConfig::kOdometry},
@@ -302,10 +300,13 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
     c.vehicle.track_rear_m = t->req_positive("track_rear_m");
     c.vehicle.wheel_radius_m = t->opt_positive("wheel_radius_m", 0.0);
     c.vehicle.wheel_scale = t->maybe_numbers<4>("wheel_scale").value_or(std::array<double, 4>{1, 1, 1, 1});
-    c.vehicle.speed_wheels = t->opt_choice<std::string>(
-        "speed_wheels", "rear", {{"rear", "rear"}, {"front", "front"}, {"all", "all"}});
-    c.vehicle.turn_compensation = t->opt_choice<std::string>(
-        "turn_compensation", "lever_arm", {{"lever_arm", "lever_arm"}, {"axle_average", "axle_average"}});
+    c.vehicle.speed_wheels = t->opt_choice("speed_wheels", nav::SpeedWheels::kRearAxle,
+                                           {{"rear", nav::SpeedWheels::kRearAxle},
+                                            {"front", nav::SpeedWheels::kFrontAxle},
+                                            {"all", nav::SpeedWheels::kAllFour}});
+    c.vehicle.turn_compensation = t->opt_choice("turn_compensation", nav::TurnCompensation::kLeverArm,
+                                                {{"lever_arm", nav::TurnCompensation::kLeverArm},
+                                                 {"axle_average", nav::TurnCompensation::kAxleAverage}});
     c.vehicle.imu_mounting_deg =
         t->maybe_numbers<3>("imu_mounting_deg").value_or(std::array<double, 3>{0, 0, 0});
     t->finish();
@@ -350,12 +351,14 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
   top.finish();
 
   // "auto": the Kalman filter when its sensors are there (a six-axis IMU or an ESC yaw rate).
-  if (c.navigation.mode == "auto") c.navigation.mode = c.imu || c.esc ? "ins" : "dead_reckoning";
+  c.navigation.mode =
+      mode.value_or(c.imu || c.esc ? NavigationMode::kFilter : NavigationMode::kDeadReckoning);
   // The filter's noise model: an industrial MEMS for a six-axis IMU, an ESC cluster otherwise.
-  if (c.navigation.imu_grade.empty()) c.navigation.imu_grade = c.imu ? "industrial" : "esc";
+  c.navigation.imu_grade =
+      imu_grade.value_or(c.imu ? nav::ImuGrade::kIndustrial : nav::ImuGrade::kAutomotiveEsc);
   // What the navigators cannot do without.
   if (!c.wheels) top.fail_here("[inputs.wheels] is required (both navigation modes use the odometer)");
-  if (c.navigation.mode == "ins" && !c.imu && !c.esc)
+  if (c.navigation.mode == NavigationMode::kFilter && !c.imu && !c.esc)
     top.fail_here(
         "navigation.mode = \"ins\" needs a six-axis [inputs.imu] (the strapdown filter) or an "
         "[inputs.esc] yaw rate (the planar filter)");

@@ -22,8 +22,7 @@ InsNavigatorConfig ins_config_from(const Config& c) {
   const OdometerFromConfig odometer = odometer_from(c);
   n.odometry = odometer.odometry;
   n.speed_scale = odometer.speed_scale;
-  // config.cpp accepts only the grade names parse_imu_grade knows.
-  const nav::ImuSensorConfig imu = nav::imu_grade_config(*nav::parse_imu_grade(c.navigation.imu_grade));
+  const nav::ImuSensorConfig imu = nav::imu_grade_config(c.navigation.imu_grade);
   n.ekf.process = nav::process_noise_from_imu(imu, kBiasInflation);
   // The bias priors from the grade as well: a consumer gyro's turn-on bias (~200 deg/h) is far outside the
   // defaults' 25 deg/h, and a filter that is sure of a wrong bias calibrates the wrong states.
@@ -51,8 +50,7 @@ PlanarNavigatorConfig planar_config_from(const Config& c) {
   n.odometry = odometer.odometry;
   n.speed_scale = odometer.speed_scale;
   n.ekf.max_horizontal_sigma_m = c.navigation.max_position_sigma_m;
-  // config.cpp accepts only the grade names parse_imu_grade knows.
-  const nav::ImuSensorConfig imu = nav::imu_grade_config(*nav::parse_imu_grade(c.navigation.imu_grade));
+  const nav::ImuSensorConfig imu = nav::imu_grade_config(c.navigation.imu_grade);
   n.ekf.process = nav::planar_process_noise_from_imu(imu);
   n.ekf.initial = nav::planar_initial_sigma_from_imu(imu);
   if (c.init.source != InitSource::kGnss) {
@@ -77,11 +75,8 @@ OdometerFromConfig odometer_from(const Config& c) {
   o.geometry = {c.vehicle.wheelbase_m, c.vehicle.track_front_m, c.vehicle.track_rear_m};
   for (std::size_t i = 0; i < 4; ++i)
     o.wheels[i] = {c.vehicle.wheel_radius_m > 0 ? c.vehicle.wheel_radius_m : 0.31, c.vehicle.wheel_scale[i]};
-  o.compensation = c.vehicle.turn_compensation == "axle_average" ? nav::TurnCompensation::kAxleAverage
-                                                                 : nav::TurnCompensation::kLeverArm;
-  o.speed_wheels = c.vehicle.speed_wheels == "front" ? nav::SpeedWheels::kFrontAxle
-                   : c.vehicle.speed_wheels == "all" ? nav::SpeedWheels::kAllFour
-                                                     : nav::SpeedWheels::kRearAxle;
+  o.compensation = c.vehicle.turn_compensation;
+  o.speed_wheels = c.vehicle.speed_wheels;
   if (c.wheels) {
     const WheelsConfig& w = *c.wheels;
     o.sign = w.signed_speeds ? nav::SpeedSign::kSigned : nav::SpeedSign::kMagnitudeWithGear;
@@ -154,7 +149,7 @@ DrNavigatorConfig dr_config_from(const Config& c) {
 }
 
 std::unique_ptr<Navigator> make_navigator(const Config& config) {
-  if (config.navigation.mode == "ins") {
+  if (config.navigation.mode == NavigationMode::kFilter) {
     // The strapdown filter on a six-axis IMU; the planar filter on an ESC cluster's yaw rate; dead
     // reckoning behind either.
     std::unique_ptr<Navigator> filter;

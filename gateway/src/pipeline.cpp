@@ -157,9 +157,7 @@ struct Pipeline::Impl {
         nb.count.message = m.name();
         nb.count.id = m.id();
         nb.count.extended = m.is_extended();
-        const auto fallback =
-            can::parse_e2e_algorithm(b.config.e2e_fallback).value_or(can::E2eAlgorithmName::kNone);
-        const can::E2eFromDbc e2e = can::e2e_profile_from_dbc(m, fallback);
+        const can::E2eFromDbc e2e = can::e2e_profile_from_dbc(m, b.config.e2e_fallback);
         if (!e2e.error.empty())
           throw ConfigError(fmt::format("{}: bus {}: {}", ref.where, b.config.name, e2e.error));
         if (e2e.profile) {
@@ -248,9 +246,7 @@ Pipeline::Pipeline(const Config& config) : impl_(std::make_unique<Impl>()) {
       for (const can::DbcDiagnostic& w : r.warnings)
         im.warnings.push_back(w.to_string());
       can::CodecOptions co;
-      co.j1939 = bc.j1939 == "all"   ? can::J1939Lookup::kAllExtended
-                 : bc.j1939 == "off" ? can::J1939Lookup::kOff
-                                     : can::J1939Lookup::kAuto;
+      co.j1939 = bc.j1939;
       bus.codecs.push_back(std::make_unique<can::Codec>(r.database, co));
       bus.binding_of.emplace_back(bus.codecs.back()->messages().size(), -1);
     }

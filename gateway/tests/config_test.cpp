@@ -128,19 +128,19 @@ TEST(Config, InputLatenciesAreReadAndBoundedToOneSecond) {
 
 TEST(Config, AutoModeRunsTheFilterWhenItsSensorsAreThere) {
   // GIVEN no navigation.mode: with the ESC yaw rate the filter (the planar one) runs
-  EXPECT_EQ(parse_config(base_config(), "/cfg/test.toml").navigation.mode, "ins");
+  EXPECT_EQ(parse_config(base_config(), "/cfg/test.toml").navigation.mode, NavigationMode::kFilter);
   // AND without any rate sensor (heading from differential odometry) dead reckoning does
   std::string text = replace(base_config(),
                              "[inputs.esc]\nbus = \"vehicle\"\nyaw_rate = \"-ESC_KINEMATICS.YAW_RATE\"\n"
                              "yaw_rate_unit = \"deg/s\"\n",
                              "");
   text = replace(text, "[init]", "[navigation]\nmode = \"auto\"\nheading = \"odometry\"\n[init]");
-  EXPECT_EQ(parse_config(text, "/cfg/test.toml").navigation.mode, "dead_reckoning");
+  EXPECT_EQ(parse_config(text, "/cfg/test.toml").navigation.mode, NavigationMode::kDeadReckoning);
   // AND an explicit mode stays
   EXPECT_EQ(parse_config(replace(base_config(), "[init]", "[navigation]\nmode = \"dead_reckoning\"\n[init]"),
                          "/cfg/test.toml")
                 .navigation.mode,
-            "dead_reckoning");
+            NavigationMode::kDeadReckoning);
 }
 
 TEST(Config, HeadingSigmaDefaultsToTwoDegreesAndIsBounded) {
@@ -177,6 +177,48 @@ TEST(Config, OutputMessageOverridesAreValidated) {
   EXPECT_NE(
       error_of(base_config() + "\n[output.messages.NAV_STATUS]\nid = 0x1650\n").find("set extended = true"),
       std::string::npos);
+}
+
+TEST(Config, ChoicesBecomeTheEnumsTheNavigatorsAndTheCodecUse) {
+  // GIVEN no choices: the defaults (industrial with an IMU, the ESC grade without one)
+  const Config d = parse_config(base_config(), "/cfg/test.toml");
+  EXPECT_EQ(d.navigation.imu_grade, nav::ImuGrade::kAutomotiveEsc);
+  EXPECT_EQ(d.vehicle.speed_wheels, nav::SpeedWheels::kRearAxle);
+  EXPECT_EQ(d.vehicle.turn_compensation, nav::TurnCompensation::kLeverArm);
+  EXPECT_EQ(d.buses[0].j1939, can::J1939Lookup::kAuto);
+  EXPECT_EQ(d.buses[0].e2e_fallback, can::E2eAlgorithmName::kNone);
+  // WHEN each is spelled out THEN it maps to its enum value
+  std::string text = replace(base_config(), "[init]", "[navigation]\nimu_grade = \"tactical\"\n[init]");
+  text = replace(text, "track_rear_m = 1.6",
+                 "track_rear_m = 1.6\nspeed_wheels = \"all\"\nturn_compensation = \"axle_average\"");
+  text = replace(text, "dbc = \"vehicle_sensors.dbc\"",
+                 "dbc = \"vehicle_sensors.dbc\"\nj1939 = \"off\"\ne2e_fallback = \"toyota\"");
+  const Config c = parse_config(text, "/cfg/test.toml");
+  EXPECT_EQ(c.navigation.imu_grade, nav::ImuGrade::kTactical);
+  EXPECT_EQ(c.vehicle.speed_wheels, nav::SpeedWheels::kAllFour);
+  EXPECT_EQ(c.vehicle.turn_compensation, nav::TurnCompensation::kAxleAverage);
+  EXPECT_EQ(c.buses[0].j1939, can::J1939Lookup::kOff);
+  EXPECT_EQ(c.buses[0].e2e_fallback, can::E2eAlgorithmName::kToyota);
+  EXPECT_EQ(parse_config(replace(text, "\"all\"", "\"front\""), "/cfg/test.toml").vehicle.speed_wheels,
+            nav::SpeedWheels::kFrontAxle);
+  EXPECT_EQ(parse_config(replace(text, "\"off\"", "\"all\""), "/cfg/test.toml").buses[0].j1939,
+            can::J1939Lookup::kAllExtended);
+}
+
+TEST(Config, GradeAndChecksumChoicesAreListedByTheirOwnNames) {
+  // The lists come from nav::imu_grade_name and can::to_string: the same words as the simulator and the DBC.
+  EXPECT_EQ(error_of(replace(base_config(), "[init]", "[navigation]\nimu_grade = \"mems\"\n[init]")),
+            "/cfg/test.toml:3:13: navigation.imu_grade: expected one of \"consumer\", \"industrial\", "
+            "\"tactical\", \"navigation\", \"esc\", found \"mems\"");
+  EXPECT_EQ(
+      error_of(replace(base_config(), "dbc = \"vehicle_sensors.dbc\"",
+                       "dbc = \"vehicle_sensors.dbc\"\ne2e_fallback = \"crc16\"")),
+      "/cfg/test.toml:18:16: bus[0].e2e_fallback: expected one of \"none\", \"crc8_sae_j1850\", \"crc8h2f\", "
+      "\"xor\", \"toyota\", found \"crc16\"");
+  EXPECT_EQ(
+      error_of(replace(base_config(), "[init]", "[navigation]\nmode = \"kalman\"\n[init]")),
+      "/cfg/test.toml:3:8: navigation.mode: expected one of \"auto\", \"dead_reckoning\", \"ins\", found "
+      "\"kalman\"");
 }
 
 TEST(Config, BusesAreARequiredArrayOfTables) {

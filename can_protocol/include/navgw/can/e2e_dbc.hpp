@@ -12,6 +12,7 @@
 //     attribute there is no data id.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -22,6 +23,10 @@
 namespace navgw::can {
 
 enum class E2eAlgorithmName : std::uint8_t { kNone, kSaeJ1850, kH2F, kXor, kToyota };
+// Every algorithm, in the order of the NavgwE2EChecksum labels.
+inline constexpr std::array<E2eAlgorithmName, 5> kE2eAlgorithms{
+    E2eAlgorithmName::kNone, E2eAlgorithmName::kSaeJ1850, E2eAlgorithmName::kH2F, E2eAlgorithmName::kXor,
+    E2eAlgorithmName::kToyota};
 
 // "none", "crc8_sae_j1850", "crc8h2f", "xor", "toyota" (the NavgwE2EChecksum labels); nullopt otherwise.
 [[nodiscard]] std::optional<E2eAlgorithmName> parse_e2e_algorithm(std::string_view name) noexcept;

@@ -12,8 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "navgw/can/codec.hpp"
+#include "navgw/can/e2e_dbc.hpp"
 #include "navgw/fusion/calibration.hpp"
 #include "navgw/gateway/toml_reader.hpp"
+#include "navgw/nav/imu_grades.hpp"
+#include "navgw/nav/odometry.hpp"
 
 namespace navgw::gw {
 
@@ -33,8 +37,9 @@ struct BusConfig {
   std::string log_interface;  // interface name in candump logs (replay); defaults to `interface`
   std::vector<std::filesystem::path> dbc;
   bool fd = false;
-  std::string e2e_fallback = "none";  // checksum algorithm for messages without NavgwE2EChecksum
-  std::string j1939 = "auto";         // auto | all | off
+  // The checksum algorithm of messages without a NavgwE2EChecksum attribute (TOML: the attribute's labels).
+  can::E2eAlgorithmName e2e_fallback = can::E2eAlgorithmName::kNone;
+  can::J1939Lookup j1939 = can::J1939Lookup::kAuto;  // TOML: "auto" | "all" | "off"
   // SO_RCVBUF of the live socket, bytes; 0 keeps the kernel default (net.core.rmem_default, ~200 KB, about
   // 250 frames). The kernel caps it at net.core.rmem_max.
   int receive_buffer_bytes = 0;
@@ -137,13 +142,16 @@ struct GnssConfig {
 enum class HeadingSourceConfig : std::uint8_t { kGyro, kOdometry, kMagnetometer, kGyroMagnetometer };
 enum class InitSource : std::uint8_t { kConfig, kGnss, kStored };
 
+// Which navigator runs. TOML: "dead_reckoning", "ins" (kFilter: the Kalman filter on the IMU or the ESC,
+// dead reckoning behind it) or "auto" (the default), which loading resolves: kFilter when a six-axis IMU or
+// an ESC yaw rate is configured, else kDeadReckoning.
+enum class NavigationMode : std::uint8_t { kDeadReckoning, kFilter };
+
 struct NavigationConfig {
-  // auto (the default: ins when a six-axis IMU or an ESC yaw rate is configured, else dead_reckoning) |
-  // ins (the Kalman filter on the IMU or the ESC, dead reckoning behind it) | dead_reckoning. Loading
-  // resolves auto: the loaded value is ins or dead_reckoning.
-  std::string mode = "auto";
-  std::string imu_grade = "industrial";  // ins: the process noise of this IMU grade (nav sensor_sim.hpp);
-                                         // default industrial with [inputs.imu], esc without
+  NavigationMode mode = NavigationMode::kDeadReckoning;
+  // The filter's process noise and bias priors are this IMU grade's (nav imu_grades.hpp; TOML: its
+  // imu_grade_name); default industrial with [inputs.imu], esc without.
+  nav::ImuGrade imu_grade = nav::ImuGrade::kIndustrial;
   HeadingSourceConfig heading = HeadingSourceConfig::kGyro;
   bool standstill_bias = true;         // learn the gyro bias at rest
   bool odometry_bias = false;          // observe the gyro bias against differential odometry while driving
@@ -169,9 +177,10 @@ struct VehicleConfig {
   double track_rear_m = 0.0;
   double wheel_radius_m = 0.0;
   std::array<double, 4> wheel_scale{1.0, 1.0, 1.0, 1.0};
-  std::string speed_wheels = "rear";            // rear | front | all
-  std::string turn_compensation = "lever_arm";  // lever_arm | axle_average
-  std::array<double, 3> imu_mounting_deg{};     // roll, pitch, yaw of the IMU axes in the vehicle frame
+  nav::SpeedWheels speed_wheels = nav::SpeedWheels::kRearAxle;  // TOML: "rear" | "front" | "all"
+  // TOML: "lever_arm" | "axle_average"
+  nav::TurnCompensation turn_compensation = nav::TurnCompensation::kLeverArm;
+  std::array<double, 3> imu_mounting_deg{};  // roll, pitch, yaw of the IMU axes in the vehicle frame
 };
 
 struct OutputMessageConfig {
