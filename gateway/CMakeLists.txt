@@ -29,6 +29,7 @@ if(NAVGW_BUILD_TESTS)
       tests/state_file_test.cpp
       tests/toml_reader_test.cpp
       tests/config_test.cpp
+      tests/daemon_test.cpp
       tests/pipeline_test.cpp
       tests/solution_decoder_test.cpp
     LIBS navgw::gateway navgw::tools)

@@ -346,6 +346,8 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
     c.health.invalid_after = static_cast<std::uint32_t>(n);
     c.health.log_interval_s = t->opt_positive("log_interval_s", 10.0);
     c.health.watchdog_interval_s = t->opt_number("watchdog_interval_s", 0.0);
+    if (c.health.watchdog_interval_s < 0.0)
+      t->fail_at("watchdog_interval_s", "must be 0 (half of systemd's WatchdogSec) or positive");
     t->finish();
   }
   top.finish();

@@ -5,10 +5,12 @@
 #include <spdlog/spdlog.h>
 #include <systemd/sd-daemon.h>
 
+#include <algorithm>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <ctime>
 #include <memory>
@@ -46,6 +48,14 @@ std::string counters_line(const Pipeline& p, const std::vector<std::unique_ptr<S
 }
 
 }  // namespace
+
+std::optional<std::chrono::microseconds> watchdog_interval(double configured_s,
+                                                           std::uint64_t systemd_usec) noexcept {
+  if (!(configured_s > 0.0) && systemd_usec == 0) return std::nullopt;
+  const double us = configured_s > 0.0 ? configured_s * 1e6 : static_cast<double>(systemd_usec / 2);
+  // At most 1e15 us (32 years), so that the timer's expiry in nanoseconds cannot overflow.
+  return std::chrono::microseconds(std::llround(std::clamp(us, 1.0, 1e15)));
+}
 
 int run_daemon(Config config, const RunOptions& options) {
   for (const std::string& w : apply_stored_state(config))
@@ -120,12 +130,20 @@ int run_daemon(Config config, const RunOptions& options) {
   };
   log_tick();
 
-  // systemd: readiness once every port is open, and the watchdog at half its period.
-  std::uint64_t watchdog_usec = 0;
-  const bool watchdog = sd_watchdog_enabled(0, &watchdog_usec) > 0;
+  // systemd: readiness once every port is open, and the watchdog notifications (watchdog_interval()).
+  std::uint64_t systemd_usec = 0;
+  if (sd_watchdog_enabled(0, &systemd_usec) <= 0) systemd_usec = 0;
+  const std::optional<std::chrono::microseconds> watchdog =
+      watchdog_interval(config.health.watchdog_interval_s, systemd_usec);
+  if (watchdog && systemd_usec > 0 && static_cast<std::uint64_t>(watchdog->count()) >= systemd_usec) {
+    spdlog::warn(
+        "health.watchdog_interval_s = {} s is not shorter than systemd's watchdog period ({} s): "
+        "systemd will restart the service",
+        config.health.watchdog_interval_s, static_cast<double>(systemd_usec) / 1e6);
+  }
   boost::asio::steady_timer watchdog_timer(io);
   std::function<void()> watchdog_tick = [&] {
-    watchdog_timer.expires_after(std::chrono::microseconds(watchdog_usec / 2));
+    watchdog_timer.expires_after(*watchdog);
     watchdog_timer.async_wait([&](const boost::system::error_code& ec) {
       if (ec || stopping) return;
       sd_notify(0, "WATCHDOG=1");

@@ -221,6 +221,16 @@ TEST(Config, GradeAndChecksumChoicesAreListedByTheirOwnNames) {
       "\"kalman\"");
 }
 
+TEST(Config, WatchdogIntervalIsZeroOrPositive) {
+  EXPECT_EQ(parse_config(base_config(), "/cfg/test.toml").health.watchdog_interval_s, 0.0);
+  EXPECT_EQ(parse_config(base_config() + "\n[health]\nwatchdog_interval_s = 2.5\n", "/cfg/test.toml")
+                .health.watchdog_interval_s,
+            2.5);
+  EXPECT_EQ(error_of(base_config() + "\n[health]\nwatchdog_interval_s = -1\n"),
+            "/cfg/test.toml:35:23: health.watchdog_interval_s: must be 0 (half of systemd's WatchdogSec) or "
+            "positive");
+}
+
 TEST(Config, BusesAreARequiredArrayOfTables) {
   const std::string no_bus =
       replace(base_config(),

@@ -201,7 +201,9 @@ struct HealthConfig {
   double timeout_cycles = 2.0;
   std::uint32_t invalid_after = 5;
   double log_interval_s = 10.0;
-  double watchdog_interval_s = 0.0;  // 0: from systemd's WATCHDOG_USEC, if any
+  // Seconds between systemd watchdog notifications (WATCHDOG=1); 0: half of systemd's WATCHDOG_USEC (the
+  // unit's WatchdogSec), none without it.
+  double watchdog_interval_s = 0.0;
 };
 
 struct Config {

@@ -6,6 +6,7 @@
 // ports; the loop never exits for them.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
 
@@ -19,5 +20,12 @@ struct RunOptions {
 
 // Runs until SIGINT/SIGTERM (or the duration). Returns the process exit status.
 int run_daemon(Config config, const RunOptions& options);
+
+// The period of the systemd watchdog notifications (WATCHDOG=1): `configured_s` (health.watchdog_interval_s)
+// when positive, else half of systemd's watchdog period `systemd_usec` (WATCHDOG_USEC, the unit's
+// WatchdogSec; 0 when the service has none), the margin sd_watchdog_enabled(3) recommends; nullopt: no
+// notifications. Within [1 us, 1e15 us]: the timer neither spins nor overflows.
+[[nodiscard]] std::optional<std::chrono::microseconds> watchdog_interval(double configured_s,
+                                                                         std::uint64_t systemd_usec) noexcept;
 
 }  // namespace navgw::gw
