@@ -19,7 +19,7 @@ add_executable(navgw src/main.cpp)
 target_link_libraries(navgw PRIVATE navgw::cli CLI11::CLI11 navgw::warnings)
 
 if(NAVGW_BUILD_TESTS)
-  navgw_add_gtest(cli_tests SOURCES tests/cli_sim_test.cpp LIBS navgw::cli navgw::sim navgw::tools)
+  navgw_add_gtest(cli_tests SOURCES tests/cli_sim_test.cpp tests/cli_commands_test.cpp LIBS navgw::cli navgw::sim navgw::tools)
   add_dependencies(cli_tests navgw)
   target_compile_definitions(cli_tests PRIVATE NAVGW_BINARY="$<TARGET_FILE:navgw>")
   add_test(NAME cli.dbc_decode_cli

@@ -145,22 +145,41 @@ void add_dbc_commands(CLI::App& app) {
   auto encode_message = std::make_shared<std::string>();
   auto encode_values = std::make_shared<std::vector<std::string>>();
   auto saturate = std::make_shared<bool>(false);
+  auto e2e = std::make_shared<EncodeE2e>();
+  auto encode_checksum = std::make_shared<std::string>("none");
   CLI::App* encode = dbc->add_subcommand(
       "encode",
       "Encode one frame and print it in can-utils syntax (ID#HEX), ready for cansend:\n"
       "  navgw dbc encode car.dbc WHEEL_SPEEDS WHEEL_SPEED_FL=28.5 WHEEL_SPEED_FR=28.5\n"
-      "Signals not given take their GenSigStartValue (or raw 0); VALUE may be a VAL_ label.");
+      "Signals not given take their GenSigStartValue (or raw 0); VALUE may be a VAL_ label.\n"
+      "An E2E-protected message (CRC/CHECKSUM and ALIVE/COUNTER signals) needs --e2e to be accepted by "
+      "receivers; without it, encode warns on stderr and prints the fields as given:\n"
+      "  for i in 0 1 2; do navgw dbc encode car.dbc IMU_RATES --e2e --counter $i; done");
   encode->add_option("dbc", *encode_dbc, "DBC file")->required();
   encode->add_option("message", *encode_message, "Message name, or id (0x1A0, 416)")->required();
   encode->add_option("values", *encode_values, "SIGNAL=VALUE ...");
   encode->add_flag("--saturate", *saturate,
                    "Clamp out-of-range values to the signal's range (with a warning) instead of failing");
+  encode->add_flag("--e2e", e2e->protect,
+                   "Fill the alive counter (--counter) and then the checksum, as navgw checks them when "
+                   "decoding (overrides values given for them)");
+  encode
+      ->add_option("--counter", e2e->counter,
+                   "With --e2e: the alive counter's value (default 0; one more per frame for a sequence)")
+      ->needs("--e2e");
+  encode
+      ->add_option("--checksum", *encode_checksum,
+                   "With --e2e: the algorithm of messages without a NavgwE2EChecksum attribute, as for "
+                   "decode: none (default), toyota, xor, crc8_sae_j1850, crc8h2f")
+      ->check(CLI::IsMember({"none", "toyota", "xor", "crc8_sae_j1850", "crc8h2f"}));
   encode->callback([=] {
     const can::Codec codec(load_dbc_or_throw(*encode_dbc));
     std::vector<std::string> warnings;
-    const std::string frame =
-        encode_frame(codec, *encode_message, *encode_values,
-                     *saturate ? can::RangePolicy::kSaturate : can::RangePolicy::kReject, warnings);
+    EncodeE2e protection = *e2e;
+    protection.fallback = *can::parse_e2e_algorithm(*encode_checksum);  // CLI::IsMember checked the name
+    const std::string frame = encode_frame(
+        codec, *encode_message, *encode_values,
+        *saturate ? can::RangePolicy::kSaturate : can::RangePolicy::kReject, warnings, protection);
     for (const std::string& w : warnings)
       fmt::print(stderr, "navgw: warning: {}\n", w);
     fmt::print("{}\n", frame);

@@ -356,9 +356,43 @@ std::string range_text(const can::Signal& s) {
 
 }  // namespace
 
+namespace {
+
+void protect_encoded_frame(const can::Message& m, const EncodeE2e& e2e, can::Frame& frame,
+                           std::vector<std::string>& warnings) {
+  const can::E2eFromDbc protection = can::e2e_profile_from_dbc(m, e2e.fallback);
+  if (!e2e.protect) {
+    if (protection.profile) {
+      warnings.push_back(fmt::format(
+          "{} is E2E protected: its checksum and alive counter are encoded as given, so receivers that "
+          "check them reject the frame (--e2e fills them)",
+          m.name()));
+    }
+    return;
+  }
+  if (!protection.error.empty()) throw InputError(fmt::format("--e2e: {}: {}", m.name(), protection.error));
+  if (!protection.profile) {
+    throw InputError(fmt::format(
+        "--e2e: {} is not E2E protected (it needs a CRC or CHECKSUM signal, an ALIVE or COUNTER signal and "
+        "an algorithm: the NavgwE2EChecksum attribute or --checksum)",
+        m.name()));
+  }
+  const can::E2eCodec fields(*protection.profile);
+  if (fields.has_counter() && e2e.counter >= fields.counter_modulus()) {
+    throw InputError(fmt::format("--counter {}: {}'s alive counter counts 0..{}", e2e.counter, m.name(),
+                                 fields.counter_modulus() - 1));
+  }
+  can::E2eProtector protector(*protection.profile, fields.has_counter() ? e2e.counter : 0);
+  if (!protector.protect(frame)) {
+    throw InputError(fmt::format("--e2e: {} frames are too short for the checksum and counter", m.name()));
+  }
+}
+
+}  // namespace
+
 std::string encode_frame(const can::Codec& codec, std::string_view message_arg,
                          const std::vector<std::string>& assignments, can::RangePolicy policy,
-                         std::vector<std::string>& warnings) {
+                         std::vector<std::string>& warnings, const EncodeE2e& e2e) {
   const can::MessageCodec* message = find_message_arg(codec, message_arg);
   if (message == nullptr) {
     throw InputError(fmt::format("unknown message '{}' (`navgw dbc dump` lists the messages)", message_arg));
@@ -426,6 +460,7 @@ std::string encode_frame(const can::Codec& codec, std::string_view message_arg,
     }
   }
   if (!result.ok) throw InputError(fmt::format("cannot encode {}:{}", m.name(), errors));
+  protect_encoded_frame(m, e2e, frame, warnings);
   return can::format_frame_text(frame);
 }
 

@@ -120,14 +120,25 @@ DecodeSummary decode_log(std::istream& in, std::string_view log_name, FrameDecod
 // A one-line summary for stderr: frames, decoded, unknown (with the most frequent unknown ids), errors.
 [[nodiscard]] std::string format_summary(const DecodeSummary& summary);
 
+// E2E protection of an encoded frame (`navgw dbc encode --e2e --counter N --checksum ALG`).
+struct EncodeE2e {
+  bool protect = false;       // fill the alive counter and the checksum, overwriting given values
+  std::uint32_t counter = 0;  // the alive counter's value; must be below its modulus
+  // The algorithm of messages without a NavgwE2EChecksum attribute, as DecodeOptions::checksum.
+  can::E2eAlgorithmName fallback = can::E2eAlgorithmName::kNone;
+};
+
 // `navgw dbc encode`: the can-utils text ("ID#HEX", "ID##<flags>HEX" for FD) of `message` (a name, or an
 // id: hex with 0x, or decimal) with `assignments` "SIGNAL=VALUE" (VALUE a number or one of the signal's
-// VAL_ labels); signals not given take their start value. Throws InputError for an unknown message or
-// signal, a malformed assignment, and every encode issue except saturations, which are appended to
-// `warnings`.
+// VAL_ labels); signals not given take their start value. With e2e.protect, the counter and then the
+// checksum are filled by the message's E2E profile (e2e_dbc.hpp, the rule decoding checks with) through
+// can::E2eProtector, so that a receiver accepts the frame. Throws InputError for an unknown message or
+// signal, a malformed assignment, every encode issue except saturations, and with e2e.protect a message
+// without (or with unusable) protection or a counter beyond its range. Saturations, and a protected message
+// encoded without e2e.protect (its receivers will reject it), are appended to `warnings`.
 [[nodiscard]] std::string encode_frame(const can::Codec& codec, std::string_view message,
                                        const std::vector<std::string>& assignments, can::RangePolicy policy,
-                                       std::vector<std::string>& warnings);
+                                       std::vector<std::string>& warnings, const EncodeE2e& e2e = {});
 
 // `navgw dbc dump`: every message and its signals as aligned text tables.
 [[nodiscard]] std::string dump_database(const can::Database& database);

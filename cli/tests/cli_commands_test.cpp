@@ -1,0 +1,117 @@
+// The real binary's commands where their words and files meet: `navgw dbc encode --e2e` frames through
+// `navgw replay`, the replay console against summary.json, and the default DBCs found from the executable
+// whatever the working directory.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <string>
+#include <vector>
+
+namespace navgw::gw {
+namespace {
+
+const std::string kSource = NAVGW_SOURCE_DIR;
+const std::string kSensorsDbc = kSource + "/dbc/vehicle_sensors.dbc";
+const std::string kSensorsConfig = kSource + "/gateway/config/vehicle_sensors.toml";
+
+// A fresh directory of the test's own in the build tree.
+std::string test_dir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(NAVGW_TEST_OUTPUT_DIR) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+// Runs `sh -c command`; the exit status, -1 if it did not exit.
+int run_shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string navgw() {
+  return std::string("'") + NAVGW_BINARY + "'";
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The number before `words` in `text` ("3 unknown id" -> 3), -1 if absent.
+long long count_before(const std::string& text, const std::string& words) {
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex("(\\d+) " + words))) return -1;
+  return std::stoll(m[1].str());
+}
+
+// 20 BARO frames (40 ms cycle) from `navgw dbc encode`, alive counter 0..15, 0..3 with --e2e, as a
+// candump -L log; stderr of the last encode goes to `dir`/encode.err.
+std::string encoded_baro_log(const std::string& dir, bool e2e) {
+  const std::string log = dir + "/baro.log";
+  std::ofstream out(log);
+  for (int i = 0; i < 20; ++i) {
+    const std::string frame_file = dir + "/frame.txt";
+    const std::string options = e2e ? " --e2e --counter " + std::to_string(i % 16) : "";
+    const int status =
+        run_shell(navgw() + " dbc encode '" + kSensorsDbc + "' BARO BARO_PRESSURE=95000 BARO_TEMPERATURE=20" +
+                  options + " > '" + frame_file + "' 2> '" + dir + "/encode.err'");
+    EXPECT_EQ(status, 0) << read_file(dir + "/encode.err");
+    std::string frame = read_file(frame_file);
+    while (!frame.empty() && frame.back() == '\n')
+      frame.pop_back();
+    out << "(" << 1700000000 + i / 25 << "." << std::to_string(1000000 + (i % 25) * 40000).substr(1)
+        << ") can0 " << frame << "\n";
+  }
+  return log;
+}
+
+std::string replay_console(const std::string& dir, const std::string& log) {
+  const std::string console = dir + "/replay.out";
+  EXPECT_EQ(run_shell(navgw() + " replay --config '" + kSensorsConfig + "' '" + log + "' --out '" + dir +
+                      "/replay' > '" + console + "' 2>&1"),
+            0)
+      << read_file(console);
+  return read_file(console);
+}
+
+TEST(EncodeCli, E2eFramesPassTheGatewaysChecks) {
+  // GIVEN BARO frames encoded with --e2e and an alive counter one higher each frame (wrapping at 16)
+  const std::string dir = test_dir("encode_e2e");
+  const std::string log = encoded_baro_log(dir, true);
+  // WHEN the gateway replays them with the shipped configuration
+  const std::string console = replay_console(dir, log);
+  // THEN no frame fails the checksum or the counter check, and all but the first are used (the validity
+  // hysteresis trusts a message from its second good frame on)
+  EXPECT_EQ(count_before(console, "checksum"), 0) << console;
+  EXPECT_EQ(count_before(console, "counter"), 0) << console;
+  EXPECT_EQ(count_before(console, "used"), 19) << console;
+  EXPECT_EQ(count_before(console, "invalid"), 1) << console;
+}
+
+TEST(EncodeCli, WithoutE2eAProtectedMessageWarnsAndIsRejected) {
+  const std::string dir = test_dir("encode_plain");
+  const std::string log = encoded_baro_log(dir, false);
+  EXPECT_NE(read_file(dir + "/encode.err").find("BARO is E2E protected"), std::string::npos)
+      << read_file(dir + "/encode.err");
+  const std::string console = replay_console(dir, log);
+  EXPECT_EQ(count_before(console, "checksum"), 20) << console;
+  EXPECT_EQ(count_before(console, "used"), 0) << console;
+}
+
+TEST(EncodeCli, CounterBeyondTheAliveRangeIsAnError) {
+  const std::string dir = test_dir("encode_counter");
+  EXPECT_EQ(run_shell(navgw() + " dbc encode '" + kSensorsDbc +
+                      "' BARO BARO_PRESSURE=95000 --e2e --counter 16 > /dev/null 2> '" + dir + "/err'"),
+            1);
+  EXPECT_NE(read_file(dir + "/err").find("--counter 16: BARO's alive counter counts 0..15"),
+            std::string::npos)
+      << read_file(dir + "/err");
+}
+
+}  // namespace
+}  // namespace navgw::gw
