@@ -8,6 +8,7 @@
 
 #include "navgw/cli/cli.hpp"
 #include "navgw/gateway/config.hpp"
+#include "navgw/gateway/pipeline.hpp"
 #include "navgw/gateway/state_file.hpp"
 #include "navgw/tools/replay.hpp"
 
@@ -49,13 +50,10 @@ void add_replay_commands(CLI::App& app) {
       fmt::print(stderr, "{}\n", m);
     const PipelineCounters& c = r.counters;
     fmt::print(
-        "replayed {} frames in {:.2f} s ({:.2f} M frames/s): {} used, {} unknown id, {} unmapped, "
-        "{} on other interfaces, {} bad log lines\n",
-        r.log_records, r.wall_s, static_cast<double>(r.log_records) / r.wall_s / 1e6, c.accepted,
-        c.unknown_id, c.unmapped, r.other_interface, r.bad_log_lines);
-    fmt::print("rejected: {} checksum, {} counter, {} length, {} range, {} invalid; {} sensor timeouts\n",
-               c.rejected_checksum, c.rejected_counter, c.rejected_length, c.rejected_range,
-               c.rejected_invalid, c.timeouts);
+        "replayed {} frames in {:.2f} s ({:.2f} M frames/s): {}, {} on other interfaces, {} bad log lines\n",
+        r.log_records, r.wall_s, static_cast<double>(r.log_records) / r.wall_s / 1e6, describe_frame_use(c),
+        r.other_interface, r.bad_log_lines);
+    fmt::print("{}; {} sensor timeouts\n", describe_rejections(c), c.timeouts);
     fmt::print("{} output frames\n", r.output_frames);
     if (r.truth) fmt::print("{}\n", describe(*r.truth));
     for (const auto& f : r.files)

@@ -49,6 +49,13 @@ long long count_before(const std::string& text, const std::string& words) {
   return std::stoll(m[1].str());
 }
 
+// The integer value of `"key": N` in a JSON text, -1 if absent.
+long long json_integer(const std::string& json, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(json, m, std::regex("\"" + key + "\": *(\\d+)"))) return -1;
+  return std::stoll(m[1].str());
+}
+
 // 20 BARO frames (40 ms cycle) from `navgw dbc encode`, alive counter 0..15, 0..3 with --e2e, as a
 // candump -L log; stderr of the last encode goes to `dir`/encode.err.
 std::string encoded_baro_log(const std::string& dir, bool e2e) {
@@ -111,6 +118,37 @@ TEST(EncodeCli, CounterBeyondTheAliveRangeIsAnError) {
   EXPECT_NE(read_file(dir + "/err").find("--counter 16: BARO's alive counter counts 0..15"),
             std::string::npos)
       << read_file(dir + "/err");
+}
+
+TEST(ReplayCli, ConsoleAndSummaryJsonCountTheUnusedFramesAlike) {
+  // GIVEN a log with 3 BARO frames (2 used: the first only makes the message valid), 1 id of no DBC, 3
+  // GNSS_POSITION frames (in the DBC, not mapped) and 1 frame on an interface the configuration does not read
+  const std::string dir = test_dir("replay_words");
+  const std::string log = dir + "/mixed.log";
+  {
+    const std::string baro = read_file(encoded_baro_log(test_dir("replay_words_baro"), true));
+    std::ofstream out(log);
+    std::size_t end = 0;
+    for (int frame = 0; frame < 3; ++frame)
+      end = baro.find('\n', end) + 1;
+    out << baro.substr(0, end);
+    out << "(1700000001.000000) can0 7FF#00\n";
+    for (int i = 0; i < 3; ++i)
+      out << "(1700000001.10000" << i << ") can0 1E0#0000000000000000\n";
+    out << "(1700000001.200000) can9 1A0#0000000000000000\n";
+  }
+  // WHEN it is replayed
+  const std::string console = replay_console(dir, log);
+  const std::string summary = read_file(dir + "/replay/summary.json");
+  // THEN the console and summary.json give each reason the same name and number
+  EXPECT_EQ(count_before(console, "used"), 2) << console;
+  EXPECT_EQ(count_before(console, "unknown id"), 1) << console;
+  EXPECT_EQ(count_before(console, "unmapped"), 3) << console;
+  EXPECT_EQ(count_before(console, "on other interfaces"), 1) << console;
+  EXPECT_EQ(json_integer(summary, "decoded"), 2) << summary;
+  EXPECT_EQ(json_integer(summary, "unknown_id"), 1) << summary;
+  EXPECT_EQ(json_integer(summary, "unmapped"), 3) << summary;
+  EXPECT_EQ(json_integer(summary, "other_interface"), 1) << summary;
 }
 
 }  // namespace

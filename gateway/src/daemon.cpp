@@ -2,6 +2,7 @@
 
 #include <utility>  // before Asio (Boost 1.74 + C++20)
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <systemd/sd-daemon.h>
 
@@ -30,24 +31,24 @@ std::int64_t realtime_ns() {
 }
 
 std::string counters_line(const Pipeline& p, const std::vector<std::unique_ptr<SocketCanPort>>& ports) {
-  const PipelineCounters& c = p.counters();
-  std::uint64_t drops = 0, tx_sent = 0, tx_dropped = 0, tx_failed = 0;
+  PortTotals totals;
   for (const auto& port : ports) {
-    drops += port->counters().rx_kernel_drops;
-    tx_sent += port->counters().tx_frames;
-    tx_dropped += port->counters().tx_dropped;
-    tx_failed += port->counters().tx_errors;
+    totals.rx_kernel_drops += port->counters().rx_kernel_drops;
+    totals.tx_sent += port->counters().tx_frames;
+    totals.tx_dropped += port->counters().tx_dropped;
+    totals.tx_failed += port->counters().tx_errors;
   }
-  // tx: frames the kernel accepted, frames given up on a full queue, frames it refused (e.g. link down).
-  return fmt::format(
-      "rx {} frames ({} used, {} unknown id, {} unmapped); rejected: {} checksum, {} counter, {} length, {} "
-      "range, {} invalid; {} timeouts; tx {} sent, {} dropped, {} failed; kernel rx drops {}; mode {}",
-      c.frames, c.accepted, c.unknown_id, c.unmapped, c.rejected_checksum, c.rejected_counter,
-      c.rejected_length, c.rejected_range, c.rejected_invalid, c.timeouts, tx_sent, tx_dropped, tx_failed,
-      drops, static_cast<int>(p.solution().mode));
+  return health_line(p.counters(), totals, p.solution().mode);
 }
 
 }  // namespace
+
+std::string health_line(const PipelineCounters& counters, const PortTotals& ports, NavMode mode) {
+  return fmt::format(
+      "rx {} frames ({}); {}; {} timeouts; tx {} sent, {} dropped, {} failed; kernel rx drops {}; mode {}",
+      counters.frames, describe_frame_use(counters), describe_rejections(counters), counters.timeouts,
+      ports.tx_sent, ports.tx_dropped, ports.tx_failed, ports.rx_kernel_drops, mode_name(mode));
+}
 
 std::optional<std::chrono::microseconds> watchdog_interval(double configured_s,
                                                            std::uint64_t systemd_usec) noexcept {

@@ -18,6 +18,17 @@
 #include "navgw/nav/rotation.hpp"
 
 namespace navgw::gw {
+
+std::string describe_frame_use(const PipelineCounters& counters) {
+  return fmt::format("{} used, {} unknown id, {} unmapped", counters.accepted, counters.unknown_id,
+                     counters.unmapped);
+}
+
+std::string describe_rejections(const PipelineCounters& counters) {
+  return fmt::format("rejected: {} checksum, {} counter, {} length, {} range, {} invalid",
+                     counters.rejected_checksum, counters.rejected_counter, counters.rejected_length,
+                     counters.rejected_range, counters.rejected_invalid);
+}
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;

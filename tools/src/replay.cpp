@@ -161,7 +161,9 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   result.bad_log_lines = reader.stats().bad_lines;
   RunCounters rc;
   rc.input_frames = result.log_records;
-  rc.unknown_id = result.counters.unknown_id + result.counters.unmapped + result.other_interface;
+  rc.unknown_id = result.counters.unknown_id;
+  rc.unmapped = result.counters.unmapped;
+  rc.other_interface = result.other_interface;
   rc.bad_log_lines = result.bad_log_lines;
   if (first_record_ns) {
     rc.first_frame_s = static_cast<double>(*first_record_ns) * 1e-9;

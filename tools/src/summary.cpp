@@ -182,6 +182,8 @@ void write_summary_json(std::ostream& out, const SummaryInputs& inputs, const Ru
   }
   j.integer("decoded", decoded);
   j.integer("unknown_id", counters.unknown_id);
+  j.integer("unmapped", counters.unmapped);
+  j.integer("other_interface", counters.other_interface);
   j.integer("bad_log_lines", counters.bad_log_lines);
   all.emit(j);
   j.begin_array("messages");

@@ -48,22 +48,6 @@ TrajectoryPoint to_trajectory_point(const Solution& s) noexcept {
           s.ve_mps, s.vd_mps,  s.roll_rad, s.pitch_rad, s.heading_rad};
 }
 
-std::string_view mode_name(NavMode mode) noexcept {
-  switch (mode) {
-    case NavMode::kInitialising:
-      return "initialising";
-    case NavMode::kAligning:
-      return "aligning";
-    case NavMode::kNavigating:
-      return "navigating";
-    case NavMode::kDeadReckoning:
-      return "dead_reckoning";
-    case NavMode::kInvalid:
-      return "invalid";
-  }
-  return "invalid";
-}
-
 bool has_position(const Solution& s) noexcept {
   return (s.valid & kPositionValid) != 0 && s.mode != NavMode::kInitialising && s.mode != NavMode::kInvalid;
 }

@@ -53,7 +53,9 @@ TEST(SolutionTally, AttributesEachIntervalToTheModeAtItsStart) {
 RunCounters example_counters() {
   RunCounters c;
   c.input_frames = 1000;
-  c.unknown_id = 100;
+  c.unknown_id = 60;
+  c.unmapped = 30;
+  c.other_interface = 10;
   c.bad_log_lines = 2;
   c.first_frame_s = 46408.5849;
   c.last_frame_s = 46468.5849;
@@ -94,7 +96,9 @@ TEST(SummaryJson, IsValidJsonWithTheFrameCountsAndTotals) {
   const test::Json& f = j["frames"];
   EXPECT_EQ(f["input"].number, 1000.0);
   EXPECT_EQ(f["decoded"].number, 880.0);
-  EXPECT_EQ(f["unknown_id"].number, 100.0);
+  EXPECT_EQ(f["unknown_id"].number, 60.0);
+  EXPECT_EQ(f["unmapped"].number, 30.0);
+  EXPECT_EQ(f["other_interface"].number, 10.0);
   EXPECT_EQ(f["bad_log_lines"].number, 2.0);
   EXPECT_EQ(f["rejected"]["checksum"].number, 11.0);
   EXPECT_EQ(f["rejected"]["counter"].number, 22.0);

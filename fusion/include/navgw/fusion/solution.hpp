@@ -3,7 +3,9 @@
 // output are in radians, positions geodetic WGS84.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <string_view>
 
 namespace navgw::gw {
 
@@ -18,6 +20,26 @@ enum class NavMode : std::uint8_t {
   kDeadReckoning = 3,  // unaided or degraded: dead reckoning, accuracy growing
   kInvalid = 4,        // outputs must not be used
 };
+inline constexpr std::size_t kNavModeCount = 5;
+
+// The VAL_ label of nav_output.dbc's NAV_MODE for `mode` ("initialising", "aligning", "navigating",
+// "dead_reckoning", "invalid"): the one spelling of a mode in the health log line, GeoJSON and summary.json,
+// so that what a person reads matches what `navgw dbc decode` shows for the status frame.
+[[nodiscard]] constexpr std::string_view mode_name(NavMode mode) noexcept {
+  switch (mode) {
+    case NavMode::kInitialising:
+      return "initialising";
+    case NavMode::kAligning:
+      return "aligning";
+    case NavMode::kNavigating:
+      return "navigating";
+    case NavMode::kDeadReckoning:
+      return "dead_reckoning";
+    case NavMode::kInvalid:
+      return "invalid";
+  }
+  return "invalid";
+}
 
 // Validity bits (NAV_STATUS byte 2, and VALID_FLAGS of NAV_SOLUTION_FD).
 enum ValidBit : std::uint8_t {

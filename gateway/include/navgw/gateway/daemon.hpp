@@ -9,8 +9,11 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
+#include <string>
 
+#include "navgw/fusion/solution.hpp"
 #include "navgw/gateway/config.hpp"
+#include "navgw/gateway/pipeline.hpp"
 
 namespace navgw::gw {
 
@@ -20,6 +23,20 @@ struct RunOptions {
 
 // Runs until SIGINT/SIGTERM (or the duration). Returns the process exit status.
 int run_daemon(Config config, const RunOptions& options);
+
+// What the SocketCAN ports of all buses did, summed: the transmit side of the health line.
+struct PortTotals {
+  std::uint64_t rx_kernel_drops = 0;
+  std::uint64_t tx_sent = 0;     // frames the kernel accepted
+  std::uint64_t tx_dropped = 0;  // frames given up on a full transmit queue
+  std::uint64_t tx_failed = 0;   // frames the kernel refused (e.g. link down)
+};
+
+// The periodic health log line of `navgw run`: the pipeline's counters in the words of
+// describe_frame_use/describe_rejections, the ports' totals and the mode by its NAV_MODE label, e.g.
+// "rx 120 frames (100 used, 0 unknown id, 20 unmapped); rejected: 0 checksum, ...; mode navigating".
+[[nodiscard]] std::string health_line(const PipelineCounters& counters, const PortTotals& ports,
+                                      NavMode mode);
 
 // The period of the systemd watchdog notifications (WATCHDOG=1): `configured_s` (health.watchdog_interval_s)
 // when positive, else half of systemd's watchdog period `systemd_usec` (WATCHDOG_USEC, the unit's

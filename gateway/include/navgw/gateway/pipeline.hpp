@@ -43,6 +43,12 @@ struct PipelineCounters {
   std::uint64_t late_frames = 0;       // stamped before an already processed time (still used)
 };
 
+// The words of these counters wherever a person reads them (the replay console, the daemon's health line;
+// summary.json uses the same names as keys): "N used, N unknown id, N unmapped".
+[[nodiscard]] std::string describe_frame_use(const PipelineCounters& counters);
+// "rejected: N checksum, N counter, N length, N range, N invalid".
+[[nodiscard]] std::string describe_rejections(const PipelineCounters& counters);
+
 // Per mapped input message.
 struct MessageCount {
   std::string bus;

@@ -9,7 +9,7 @@
 //   "time": {"first_frame_s", "last_frame_s", "frames_span_s", "first_solution_s", "last_solution_s",
 //            "duration_s"},                                            (duration: of the solutions)
 //   "distance": {"odometer_m", "path_m"},
-//   "frames": {"input", "decoded", "unknown_id", "bad_log_lines",
+//   "frames": {"input", "decoded", "unknown_id", "unmapped", "other_interface", "bad_log_lines",
 //              "rejected": {"checksum", "counter", "length", "range", "total"},
 //              "messages": [{"bus", "name", "id", "decoded", "rejected": {...}}, ...],
 //              "output", "output_messages": [{"name", "id", "frames"}, ...]},
@@ -59,9 +59,12 @@ struct OutputFrameCounts {
 };
 
 struct RunCounters {
-  std::uint64_t input_frames = 0;   // every frame read (log records or received frames), all ids
-  std::uint64_t unknown_id = 0;     // frames whose id no mapping uses
-  std::uint64_t bad_log_lines = 0;  // replay: lines of the log that are not frames
+  std::uint64_t input_frames = 0;  // every frame read (log records or received frames), all ids
+  // The frames not used, by reason, with PipelineCounters' names (and the replay console's words):
+  std::uint64_t unknown_id = 0;       // the id is in no DBC of the frame's bus
+  std::uint64_t unmapped = 0;         // the id is in a DBC, but the configuration uses none of its signals
+  std::uint64_t other_interface = 0;  // replay: on an interface no bus of the configuration reads
+  std::uint64_t bad_log_lines = 0;    // replay: lines of the log that are not frames
   double first_frame_s = std::numeric_limits<double>::quiet_NaN();  // sensor time base
   double last_frame_s = std::numeric_limits<double>::quiet_NaN();
   std::vector<MessageFrameCounts> messages;  // the rejection totals are sums over these

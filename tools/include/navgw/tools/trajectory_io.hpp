@@ -44,11 +44,6 @@ struct TrajectoryPoint {
 
 [[nodiscard]] TrajectoryPoint to_trajectory_point(const Solution& solution) noexcept;
 
-// "initialising", "aligning", "navigating", "dead_reckoning", "invalid": the VAL_ labels of nav_output.dbc's
-// NAV_MODE, used in GeoJSON and summary.json.
-[[nodiscard]] std::string_view mode_name(NavMode mode) noexcept;
-inline constexpr std::size_t kNavModeCount = 5;
-
 // True if the solution carries a usable position: kPositionValid set, mode neither initialising nor
 // invalid. Only such solutions go into trajectory files and the truth comparison.
 [[nodiscard]] bool has_position(const Solution& solution) noexcept;
