@@ -8,6 +8,7 @@ add_library(navgw_cli
   src/cli_replay.cpp
   src/cli_log.cpp
   src/cli_latency.cpp
+  src/data_files.cpp
 )
 add_library(navgw::cli ALIAS navgw_cli)
 target_include_directories(navgw_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -17,6 +18,10 @@ target_link_libraries(navgw_cli
 
 add_executable(navgw src/main.cpp)
 target_link_libraries(navgw PRIVATE navgw::cli CLI11::CLI11 navgw::warnings)
+# The layout shipped_data_file() (cli.hpp) finds the default DBCs in: <prefix>/bin, <prefix>/share/navgw/dbc.
+install(TARGETS navgw RUNTIME DESTINATION bin)
+install(FILES ${PROJECT_SOURCE_DIR}/dbc/vehicle_sensors.dbc ${PROJECT_SOURCE_DIR}/dbc/nav_output.dbc
+        DESTINATION share/navgw/dbc)
 
 if(NAVGW_BUILD_TESTS)
   navgw_add_gtest(cli_tests SOURCES tests/cli_sim_test.cpp tests/cli_commands_test.cpp LIBS navgw::cli navgw::sim navgw::tools)

@@ -46,14 +46,17 @@ void add_log_latency_command(CLI::App& app) {
       "Input-to-output latency of the gateway from a candump -L capture of its bus: the input frame that "
       "passed each output slot -> the slot's first output frame, kernel timestamps");
   const auto a = std::make_shared<CaptureLatencyOptions>();
-  a->dbc = "dbc/nav_output.dbc";
   latency->add_option("capture", a->capture, "candump -L capture ('-' reads standard input)")->required();
   latency->add_option("--dbc", a->dbc,
-                      "output DBC: its ids are the output frames (default dbc/nav_output.dbc)");
+                      "output DBC: its ids are the output frames (default: the build tree's or the "
+                      "installation's dbc/nav_output.dbc, found from the executable)");
   latency->add_option("--interface", a->interface, "only frames of this interface (default: all)");
   latency->add_option("--period-ms", a->period_ms,
                       "output slot period in ms (default: the smallest GenMsgCycleTime of the output DBC)");
-  latency->callback([a] { run_latency(*a); });
+  latency->callback([a] {
+    if (a->dbc.empty()) a->dbc = shipped_data_file("dbc/nav_output.dbc").string();
+    run_latency(*a);
+  });
 }
 
 }  // namespace navgw::gw

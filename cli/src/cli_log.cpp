@@ -35,7 +35,7 @@ struct EncodeArgs {
 };
 
 struct EvaluateArgs {
-  std::string dbc = "dbc/nav_output.dbc";
+  std::string dbc;  // empty: the shipped dbc/nav_output.dbc
   std::string capture;
   std::string interface;
   std::string truth;
@@ -125,7 +125,7 @@ void run_merge(const MergeArgs& a) {
 
 void run_evaluate(const EvaluateArgs& a) {
   EvaluateOptions o;
-  o.dbc = a.dbc;
+  o.dbc = a.dbc.empty() ? shipped_data_file("dbc/nav_output.dbc").string() : a.dbc;
   o.capture = a.capture;
   if (!a.interface.empty()) o.interface = a.interface;
   if (!a.truth.empty()) o.truth = a.truth;
@@ -216,7 +216,9 @@ void add_log_commands(CLI::App& app) {
       "  candump -L vcan0 > capture.log & canplayer -I drive.log vcan0=can0 ...\n"
       "  navgw log evaluate capture.log --interface vcan0 --align-to drive.log --truth truth.csv --out eval");
   evaluate->add_option("capture", v->capture, "candump -L log of the bus")->required();
-  evaluate->add_option("--dbc", v->dbc, "the output contract (default dbc/nav_output.dbc)");
+  evaluate->add_option("--dbc", v->dbc,
+                       "the output contract (default: the build tree's or the installation's "
+                       "dbc/nav_output.dbc, found from the executable)");
   evaluate->add_option("--interface", v->interface, "only frames of this interface (default: all)");
   evaluate->add_option("--truth", v->truth, "reference trajectory CSV (Groves layout)");
   evaluate->add_option("--align-to", v->align_to,

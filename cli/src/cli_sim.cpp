@@ -57,7 +57,7 @@ struct SimArgs {
   double truth_rate_hz = 100.0;
   double duration_s = 0.0;
   bool gnss = false;
-  std::string dbc = "dbc/vehicle_sensors.dbc";
+  std::string dbc;  // empty: the shipped dbc/vehicle_sensors.dbc
   std::string out_log;
   std::string interface = "can0";
   std::string start_time = "1700000000";
@@ -146,12 +146,19 @@ void run_sim(const SimArgs& a) {
   const std::optional<std::int64_t> start_ns = parse_seconds_ns(a.start_time);
   if (!start_ns) throw CliError(fmt::format("--start-time '{}': not a number of seconds", a.start_time));
 
-  const nav::FrameGenerator generator(load_dbc_or_throw(a.dbc), a.dbc);
+  const std::string dbc = a.dbc.empty() ? shipped_data_file("dbc/vehicle_sensors.dbc").string() : a.dbc;
+  const nav::FrameGenerator generator(load_dbc_or_throw(dbc), dbc);
   const nav::FrameGeneratorConfig config = generator_config(scenario, a, *start_ns);
   SimFiles files({a.out_log, a.interface, a.truth, a.signals});
   std::optional<nav::TrajectorySampler> sampler;
   if (scenario.segments) sampler.emplace(*scenario.segments);
   nav::TruthSource& truth_source = sampler ? static_cast<nav::TruthSource&>(*sampler) : *scenario.profile;
+  // The simulator stops at the scenario's end, so a longer --duration would silently be cut short.
+  const double scenario_s = truth_source.end_time_s() - truth_source.start_time_s();
+  if (a.duration_s > scenario_s) {
+    throw CliError(fmt::format("--duration {}: scenario {} is only {:.1f} s long", a.duration_s,
+                               scenario.name, scenario_s));
+  }
 
   const auto wall_start = std::chrono::steady_clock::now();
   const nav::FrameGeneratorSummary summary = generator.run(truth_source, config, files);
@@ -184,10 +191,14 @@ void add_sim_commands(CLI::App& app) {
   sim->add_option("--seed", a->seed, "random seed of every sensor error (default 1; printed)");
   sim->add_option("--imu-rate", a->imu_rate_hz, "IMU output rate in Hz (default: the DBC's IMU_RATES cycle)");
   sim->add_option("--truth-rate", a->truth_rate_hz, "truth CSV rate in Hz (default 100)");
-  sim->add_option("--duration", a->duration_s, "stop after this many seconds of drive")
+  sim->add_option("--duration", a->duration_s,
+                  "stop after this many seconds of drive (default: the whole scenario; longer than the "
+                  "scenario is an error)")
       ->check(CLI::PositiveNumber);
   sim->add_flag("--gnss", a->gnss, "add the GNSS receiver (GNSS_POSITION, GNSS_ALTITUDE, GNSS_VELOCITY)");
-  sim->add_option("--dbc", a->dbc, "the bus contract (default dbc/vehicle_sensors.dbc)");
+  sim->add_option("--dbc", a->dbc,
+                  "the bus contract (default: the build tree's or the installation's "
+                  "dbc/vehicle_sensors.dbc, found from the executable)");
   sim->add_option("--out-log", a->out_log, "candump -L log of the sensor frames");
   sim->add_option("--interface", a->interface, "interface name in the log (default can0)");
   sim->add_option("--start-time", a->start_time,

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "navgw/cli/cli.hpp"
+
 namespace navgw::gw {
 namespace {
 
@@ -149,6 +151,37 @@ TEST(ReplayCli, ConsoleAndSummaryJsonCountTheUnusedFramesAlike) {
   EXPECT_EQ(json_integer(summary, "unknown_id"), 1) << summary;
   EXPECT_EQ(json_integer(summary, "unmapped"), 3) << summary;
   EXPECT_EQ(json_integer(summary, "other_interface"), 1) << summary;
+}
+
+TEST(DataFiles, BuildTreeThenInstallation) {
+  EXPECT_EQ(data_file_candidates("/src/navgw/build/release/cli/navgw", "dbc/nav_output.dbc"),
+            (std::vector<std::filesystem::path>{"/src/navgw/dbc/nav_output.dbc",
+                                                "/src/navgw/build/release/share/navgw/dbc/nav_output.dbc"}));
+  EXPECT_EQ(data_file_candidates("/opt/navgw/bin/navgw", "dbc/nav_output.dbc").at(1),
+            std::filesystem::path("/opt/navgw/share/navgw/dbc/nav_output.dbc"));
+}
+
+TEST(DataFiles, SimAndEvaluateFindTheirDefaultDbcFromAnyWorkingDirectory) {
+  // GIVEN a working directory without dbc/
+  const std::string dir = test_dir("elsewhere");
+  // WHEN sim and log evaluate run there with their default --dbc
+  const std::string cd = "cd '" + dir + "' && ";
+  EXPECT_EQ(run_shell(cd + navgw() + " sim urban --duration 2 --out-log drive.log > sim.out 2>&1"), 0)
+      << read_file(dir + "/sim.out");
+  const std::string replay =
+      cd + navgw() + " replay --config '" + kSensorsConfig + "' drive.log --out replay > replay.out 2>&1";
+  ASSERT_EQ(run_shell(replay), 0) << read_file(dir + "/replay.out");
+  // THEN both find the shipped DBCs
+  EXPECT_EQ(run_shell(cd + navgw() + " log evaluate replay/nav.log --out eval > eval.out 2>&1"), 0)
+      << read_file(dir + "/eval.out");
+}
+
+TEST(SimCliDuration, LongerThanTheScenarioIsAnErrorNamingItsLength) {
+  const std::string dir = test_dir("sim_duration");
+  EXPECT_EQ(run_shell(navgw() + " sim urban --duration 3600 > /dev/null 2> '" + dir + "/err'"), 1);
+  EXPECT_NE(read_file(dir + "/err").find("--duration 3600: scenario urban is only 617.6 s long"),
+            std::string::npos)
+      << read_file(dir + "/err");
 }
 
 }  // namespace

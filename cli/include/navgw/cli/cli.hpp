@@ -5,8 +5,11 @@
 // than 1 (2: a configuration error, a check that failed, too few frames).
 #pragma once
 
+#include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace CLI {
 class App;
@@ -23,6 +26,17 @@ class CliError : public std::runtime_error {
  private:
   int exit_code_;
 };
+
+// Where a data file navgw ships (`relative`, e.g. "dbc/nav_output.dbc") can be, in the order looked at,
+// for the executable `exe`: the source tree of a build tree (<src>/build/<type>/cli/navgw -> <src>/), then
+// an installation (<prefix>/bin/navgw -> <prefix>/share/navgw/). Paths are lexically normal.
+[[nodiscard]] std::vector<std::filesystem::path> data_file_candidates(const std::filesystem::path& exe,
+                                                                      std::string_view relative);
+
+// The first existing data_file_candidates() of the running executable (/proc/self/exe), so that the
+// defaults of --dbc options do not depend on the working directory. CliError listing every place looked
+// at when there is none.
+[[nodiscard]] std::filesystem::path shipped_data_file(std::string_view relative);
 
 // `navgw port`: SocketCAN port tools (listen, send, demo) — the port-level demonstration.
 void add_port_commands(CLI::App& app);
