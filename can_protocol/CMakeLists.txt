@@ -4,6 +4,7 @@ add_library(can_protocol
   src/e2e_dbc.cpp
   src/dbc.cpp
   src/dbc_lexer.cpp
+  src/dbc_number.cpp
   src/dbc_parser.cpp
   src/dbc_builder.cpp
   src/dbc_lint.cpp
@@ -27,6 +28,7 @@ if(NAVGW_BUILD_TESTS)
       tests/dbc_errors_test.cpp
       tests/dbc_lint_test.cpp
       tests/dbc_writer_test.cpp
+      tests/dbc_numbers_test.cpp
       tests/dbc_fuzz_corpus_test.cpp
       tests/candump_test.cpp
       tests/e2e_test.cpp

@@ -1,11 +1,11 @@
 // The resolution pass of the DBC parser: references, multiplexing, attribute definitions and defaults.
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <map>
 #include <tuple>
 #include <unordered_map>
 
+#include "dbc_number.hpp"
 #include "dbc_syntax.hpp"
 
 namespace navgw::can {
@@ -463,11 +463,17 @@ class DbcBuilder {
                       (raw.is_string ? "string \"" + raw.text + "\"" : "'" + raw.text + "'"));
       return std::nullopt;
     };
+    // Values beyond int64 are clamped like the definition's bounds (dbc_parser.cpp), with a warning.
     const auto parse_int = [&](std::int64_t& out) {
-      std::string_view t = raw.text;
-      if (!t.empty() && t[0] == '+') t.remove_prefix(1);
-      const auto r = std::from_chars(t.data(), t.data() + t.size(), out);
-      return r.ec == std::errc{} && r.ptr == t.data() + t.size();
+      const std::optional<DbcInteger> v = parse_dbc_integer(raw.text);
+      if (!v) return false;
+      if (v->clamped) {
+        diag_.warning(DbcDiagnosticCode::kAttributeRange, raw.location,
+                      "attribute '" + def.name + "' value " + raw.text + " is beyond 64 bits; clamped to " +
+                          std::to_string(v->value));
+      }
+      out = v->value;
+      return true;
     };
     switch (def.value_type) {
       case AttributeValueType::kInt:
@@ -483,11 +489,9 @@ class DbcBuilder {
       }
       case AttributeValueType::kFloat: {
         if (raw.is_string) return type_error("a number");
-        std::string_view t = raw.text;
-        if (!t.empty() && t[0] == '+') t.remove_prefix(1);
-        double v = 0.0;
-        const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-        if (r.ec != std::errc{} || r.ptr != t.data() + t.size()) return type_error("a finite number");
+        const std::optional<DbcDouble> parsed = parse_dbc_double(raw.text);
+        if (!parsed) return type_error("a finite number");
+        const double v = parsed->value;
         if ((def.float_min != 0.0 || def.float_max != 0.0) && (v < def.float_min || v > def.float_max)) {
           diag_.warning(DbcDiagnosticCode::kAttributeRange, raw.location,
                         "attribute '" + def.name + "' value " + raw.text + " is outside [" +

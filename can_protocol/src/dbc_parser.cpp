@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "dbc_lexer.hpp"
+#include "dbc_number.hpp"
 #include "dbc_syntax.hpp"
 
 namespace navgw::can {
@@ -117,23 +118,17 @@ class SyntaxParser {
     return unescape_dbc_string(lex_.next().text);
   }
 
-  static std::string_view without_plus(std::string_view text) noexcept {
-    return !text.empty() && text[0] == '+' ? text.substr(1) : text;
-  }
-
   std::uint64_t expect_unsigned(std::string_view what, std::uint64_t max) {
     const DbcToken& t = lex_.peek();
     if (!t.is_integer() || t.text[0] == '-') fail(t, what);
-    const std::string_view digits = without_plus(t.text);
-    std::uint64_t v = 0;
-    const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-    if (r.ec != std::errc{} || v > max) {
+    const std::optional<std::uint64_t> v = parse_dbc_unsigned(t.text);
+    if (!v || *v > max) {
       value_error(t.location, std::string(what) + " " + std::string(t.text) + " is out of range (0.." +
                                   std::to_string(max) + ")");
       throw SyntaxError{};
     }
     lex_.next();
-    return v;
+    return *v;
   }
 
   std::uint32_t expect_u32(std::string_view what,
@@ -141,32 +136,58 @@ class SyntaxParser {
     return static_cast<std::uint32_t>(expect_unsigned(what, max));
   }
 
-  std::int64_t expect_signed(std::string_view what) {
+  // An integer in any number form (see dbc_number.hpp), clamped to int64 (the callers decide whether
+  // that is an error).
+  DbcInteger expect_any_integer(std::string_view what) {
     const DbcToken& t = lex_.peek();
-    if (!t.is_integer()) fail(t, what);
-    const std::string_view digits = without_plus(t.text);
-    std::int64_t v = 0;
-    const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-    if (r.ec != std::errc{}) {
-      value_error(t.location, std::string(what) + " " + std::string(t.text) + " does not fit in 64 bits");
+    if (t.kind != DbcTokenKind::kNumber) fail(t, what);
+    const std::optional<DbcInteger> v = parse_dbc_integer(t.text);
+    if (!v) {
+      value_error(t.location, std::string(what) + " " + std::string(t.text) + " is not a whole number");
       throw SyntaxError{};
     }
     lex_.next();
-    return v;
+    return *v;
   }
 
-  double expect_number(std::string_view what) {
+  // VAL_ raw values: integers as written, no exporter writes other forms there.
+  std::int64_t expect_signed(std::string_view what) {
+    if (!lex_.peek().is_integer()) fail(lex_.peek(), what);
+    const DbcLocation at = lex_.peek().location;
+    const std::string text(lex_.peek().text);
+    const DbcInteger v = expect_any_integer(what);
+    if (v.clamped) {
+      value_error(at, std::string(what) + " " + text + " does not fit in 64 bits");
+      throw SyntaxError{};
+    }
+    return v.value;
+  }
+
+  // An INT/HEX attribute bound: CANdb++ writes the bounds of 64-bit attributes as rounded exponents
+  // beyond int64 ("1.84467440737096E+019"); the file stays usable with the nearest int64.
+  std::int64_t expect_attribute_bound(std::string_view what) {
+    const DbcLocation at = lex_.peek().location;
+    const std::string text(lex_.peek().text);
+    const DbcInteger v = expect_any_integer(what);
+    if (v.clamped) {
+      diag_.warning(
+          DbcDiagnosticCode::kAttributeRange, at,
+          std::string(what) + " " + text + " is beyond 64 bits; clamped to " + std::to_string(v.value));
+    }
+    return v.value;
+  }
+
+  // A number in any form; beyond the double range only where `clamp` allows it (FLOAT attribute bounds).
+  double expect_number(std::string_view what, bool clamp = false) {
     const DbcToken& t = lex_.peek();
     if (t.kind != DbcTokenKind::kNumber) fail(t, what);
-    const std::string_view digits = without_plus(t.text);
-    double v = 0.0;
-    const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-    if (r.ec != std::errc{} || r.ptr != digits.data() + digits.size()) {
+    const std::optional<DbcDouble> v = parse_dbc_double(t.text);
+    if (!v || (v->clamped && !clamp)) {
       value_error(t.location, std::string(what) + " " + std::string(t.text) + " is not a finite double");
       throw SyntaxError{};
     }
     lex_.next();
-    return v;
+    return v->value;
   }
 
   // A node list entry: "Vector__XXX" means none and is dropped.
@@ -426,10 +447,8 @@ class SyntaxParser {
         rs.signal.is_multiplexer = true;
         digits.remove_suffix(1);
       }
-      std::uint64_t v = 0;
-      const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-      if (!digits.empty() && r.ec == std::errc{} && r.ptr == digits.data() + digits.size()) {
-        rs.mux_value = v;
+      if (const std::optional<std::uint64_t> v = parse_dbc_unsigned(digits)) {
+        rs.mux_value = *v;
         return;
       }
     }
@@ -510,12 +529,12 @@ class SyntaxParser {
     const DbcToken t = expect_identifier("an attribute type (INT, HEX, FLOAT, STRING or ENUM)");
     if (t.text == "INT" || t.text == "HEX") {
       d.value_type = t.text == "INT" ? AttributeValueType::kInt : AttributeValueType::kHex;
-      d.int_min = expect_signed("the minimum");
-      d.int_max = expect_signed("the maximum");
+      d.int_min = expect_attribute_bound("the minimum");
+      d.int_max = expect_attribute_bound("the maximum");
     } else if (t.text == "FLOAT") {
       d.value_type = AttributeValueType::kFloat;
-      d.float_min = expect_number("the minimum");
-      d.float_max = expect_number("the maximum");
+      d.float_min = expect_number("the minimum", true);
+      d.float_max = expect_number("the maximum", true);
     } else if (t.text == "STRING") {
       d.value_type = AttributeValueType::kString;
     } else if (t.text == "ENUM") {
@@ -687,14 +706,13 @@ class SyntaxParser {
         expect_unsigned("the first switch value of a range", std::numeric_limits<std::uint64_t>::max());
     const DbcToken& t = lex_.peek();
     if (t.is_integer() && t.text[0] == '-') {
-      std::uint64_t v = 0;
-      const auto r = std::from_chars(t.text.data() + 1, t.text.data() + t.text.size(), v);
-      if (r.ec != std::errc{}) {
+      const std::optional<std::uint64_t> v = parse_dbc_unsigned(t.text.substr(1));
+      if (!v) {
         value_error(t.location, "switch value " + std::string(t.text.substr(1)) + " does not fit in 64 bits");
         throw SyntaxError{};
       }
       lex_.next();
-      range.last = v;
+      range.last = *v;
     } else {
       expect_punct('-', "between the values of a range");
       range.last =
