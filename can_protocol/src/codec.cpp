@@ -517,4 +517,16 @@ const MessageCodec* Codec::find(std::string_view message_name) const noexcept {
   return by_database_index_[i] == kNoMessage ? nullptr : &messages_[by_database_index_[i]];
 }
 
+std::string_view to_string(J1939Lookup lookup) noexcept {
+  switch (lookup) {
+    case J1939Lookup::kAuto:
+      return "auto";
+    case J1939Lookup::kAllExtended:
+      return "all";
+    case J1939Lookup::kOff:
+      return "off";
+  }
+  return "auto";
+}
+
 }  // namespace navgw::can

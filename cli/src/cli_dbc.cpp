@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "navgw/can/codec.hpp"
+#include "navgw/can/e2e_dbc.hpp"
 #include "navgw/cli/cli.hpp"
 #include "navgw/tools/dbc_commands.hpp"
 
@@ -70,9 +73,9 @@ void run_decode(const DecodeArgs& a) {
   DecodeOptions options;
   options.format = a.format == "text" ? DecodeFormat::kText : DecodeFormat::kJson;
   options.checksum = *can::parse_e2e_algorithm(a.checksum);  // CLI::IsMember checked the name
-  options.j1939 = a.j1939 == "all"   ? can::J1939Lookup::kAllExtended
-                  : a.j1939 == "off" ? can::J1939Lookup::kOff
-                                     : can::J1939Lookup::kAuto;
+  // CLI::IsMember checked the word.
+  options.j1939 =
+      *std::ranges::find(can::kJ1939Lookups, a.j1939, [](can::J1939Lookup l) { return can::to_string(l); });
   FrameDecoder decoder(std::move(sources), options);
   for (const std::string& problem : decoder.e2e_problems()) {
     fmt::print(stderr, "navgw: warning: {} (decoded without E2E checks)\n", problem);
@@ -130,12 +133,14 @@ void add_dbc_commands(CLI::App& app) {
           "--checksum", decode_args->checksum,
           "E2E algorithm for messages with CHECKSUM/CRC and COUNTER/ALIVE signals and no NavgwE2EChecksum "
           "attribute: none (default), toyota, xor, crc8_sae_j1850, crc8h2f")
-      ->check(CLI::IsMember({"none", "toyota", "xor", "crc8_sae_j1850", "crc8h2f"}));
+      ->check(CLI::IsMember(
+          option_words(can::kE2eAlgorithms, [](can::E2eAlgorithmName a) { return can::to_string(a); })));
   decode
       ->add_option(
           "--j1939", decode_args->j1939,
           "J1939 PGN lookup: auto (messages the DBC marks J1939, default), all (every 29-bit message), off")
-      ->check(CLI::IsMember({"auto", "all", "off"}));
+      ->check(CLI::IsMember(
+          option_words(can::kJ1939Lookups, [](can::J1939Lookup l) { return can::to_string(l); })));
   decode->add_flag("--line-buffered", decode_args->line_buffered,
                    "Flush after every line even when stdout is a file (pipes and terminals always are)");
   decode->add_flag("--quiet", decode_args->quiet, "No summary on stderr");
@@ -171,7 +176,8 @@ void add_dbc_commands(CLI::App& app) {
       ->add_option("--checksum", *encode_checksum,
                    "With --e2e: the algorithm of messages without a NavgwE2EChecksum attribute, as for "
                    "decode: none (default), toyota, xor, crc8_sae_j1850, crc8h2f")
-      ->check(CLI::IsMember({"none", "toyota", "xor", "crc8_sae_j1850", "crc8h2f"}));
+      ->check(CLI::IsMember(
+          option_words(can::kE2eAlgorithms, [](can::E2eAlgorithmName a) { return can::to_string(a); })));
   encode->callback([=] {
     const can::Codec codec(load_dbc_or_throw(*encode_dbc));
     std::vector<std::string> warnings;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "navgw/can/codec.hpp"
+#include "navgw/can/e2e_dbc.hpp"
 #include "navgw/cli/cli.hpp"
 #include "navgw/tools/dbc_commands.hpp"
 #include "navgw/tools/evaluate.hpp"
@@ -182,7 +183,8 @@ void add_log_commands(CLI::App& app) {
           "--checksum", e->checksum,
           "With --e2e, the algorithm for a message without NavgwE2EChecksum: none (default), toyota, "
           "xor, crc8_sae_j1850, crc8h2f")
-      ->check(CLI::IsMember({"none", "toyota", "xor", "crc8_sae_j1850", "crc8h2f"}));
+      ->check(CLI::IsMember(
+          option_words(can::kE2eAlgorithms, [](can::E2eAlgorithmName a) { return can::to_string(a); })));
   encode->add_flag("--saturate", e->saturate,
                    "Clamp values outside a signal's range (counted, with a warning) instead of failing");
   encode->add_option("--out,-o", e->out, "Output file (default stdout)");

@@ -28,6 +28,7 @@
 
 #include "navgw/can/candump.hpp"
 #include "navgw/cli/cli.hpp"
+#include "navgw/nav/imu_grades.hpp"
 #include "navgw/nav/rotation.hpp"
 #include "navgw/sim/frame_generator.hpp"
 #include "navgw/sim/scenarios.hpp"
@@ -187,7 +188,7 @@ void add_sim_commands(CLI::App& app) {
                   "Groves motion profile CSV (t,lat_deg,...,yaw_deg; header optional)");
   sim->add_flag("--list", a->list, "list the built-in scenarios and exit");
   sim->add_option("--grade", a->grade, "IMU grade: consumer, industrial (default), tactical, navigation, esc")
-      ->check(CLI::IsMember({"consumer", "industrial", "tactical", "navigation", "esc"}));
+      ->check(CLI::IsMember(option_words(nav::kImuGrades, nav::imu_grade_name)));
   sim->add_option("--seed", a->seed, "random seed of every sensor error (default 1; printed)");
   sim->add_option("--imu-rate", a->imu_rate_hz, "IMU output rate in Hz (default: the DBC's IMU_RATES cycle)");
   sim->add_option("--truth-rate", a->truth_rate_hz, "truth CSV rate in Hz (default 100)");

@@ -72,12 +72,12 @@ void read_buses(TomlTable& top, Config& c) {
       b.dbc.push_back(t.resolve(d));
     if (b.dbc.empty()) t.fail_here("missing required key 'dbc' (one path or a list of paths)");
     b.fd = t.opt_bool("fd", false);
-    b.e2e_fallback = t.maybe_choice_of("e2e_fallback", can::kE2eAlgorithms, can::to_string)
-                         .value_or(can::E2eAlgorithmName::kNone);
-    b.j1939 = t.opt_choice("j1939", can::J1939Lookup::kAuto,
-                           {{"auto", can::J1939Lookup::kAuto},
-                            {"all", can::J1939Lookup::kAllExtended},
-                            {"off", can::J1939Lookup::kOff}});
+    b.e2e_fallback = t.maybe_choice_of("e2e_fallback", can::kE2eAlgorithms, [](can::E2eAlgorithmName a) {
+                        return can::to_string(a);
+                      }).value_or(can::E2eAlgorithmName::kNone);
+    b.j1939 = t.maybe_choice_of("j1939", can::kJ1939Lookups, [](can::J1939Lookup l) {
+                 return can::to_string(l);
+               }).value_or(can::J1939Lookup::kAuto);
     if (t.has("receive_buffer_bytes")) {
       const double bytes = t.req_positive("receive_buffer_bytes");
       if (bytes != std::floor(bytes) || bytes > std::numeric_limits<int>::max())

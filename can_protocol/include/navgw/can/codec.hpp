@@ -184,6 +184,10 @@ enum class J1939Lookup : std::uint8_t {
   kAllExtended,  // every message with a 29-bit id
   kOff,          // exact ids only
 };
+inline constexpr std::array<J1939Lookup, 3> kJ1939Lookups{J1939Lookup::kAuto, J1939Lookup::kAllExtended,
+                                                          J1939Lookup::kOff};
+// "auto", "all", "off": the words of the configuration ([[bus]] j1939) and of `navgw dbc decode --j1939`.
+[[nodiscard]] std::string_view to_string(J1939Lookup lookup) noexcept;
 
 struct CodecOptions {
   J1939Lookup j1939 = J1939Lookup::kAuto;

@@ -17,6 +17,16 @@ class App;
 
 namespace navgw::gw {
 
+// The words of an enum's values, in the order of `values`, for an option's CLI::IsMember check: the names
+// come from the library's own name function, so the CLI accepts exactly what the configuration does.
+template <class Values, class NameOf>
+[[nodiscard]] std::vector<std::string> option_words(const Values& values, NameOf name_of) {
+  std::vector<std::string> words;
+  for (const auto& v : values)
+    words.emplace_back(name_of(v));
+  return words;
+}
+
 class CliError : public std::runtime_error {
  public:
   explicit CliError(const std::string& message, int exit_code = 1)
