@@ -15,6 +15,7 @@
 #include <csignal>
 #include <ctime>
 #include <memory>
+#include <numbers>
 #include <vector>
 
 #include "navgw/gateway/pipeline.hpp"
@@ -39,6 +40,17 @@ std::string counters_line(const Pipeline& p, const std::vector<std::unique_ptr<S
     totals.tx_failed += port->counters().tx_errors;
   }
   return health_line(p.counters(), totals, p.solution().mode);
+}
+
+// The solution as navgw publishes it, for a person watching the log (the demo's live view reads it):
+// position in degrees, heading in degrees clockwise from north, signed speed, odometer, 1-sigma north.
+std::string solution_line(const Solution& s) {
+  constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+  return fmt::format(
+      "solution: lat {:.7f} deg, lon {:.7f} deg, heading {:.1f} deg, speed {:.2f} m/s, odometer {:.1f} m, "
+      "1-sigma north {:.2f} m",
+      s.lat_rad * kDegPerRad, s.lon_rad * kDegPerRad, s.heading_rad * kDegPerRad, s.speed_mps, s.distance_m,
+      s.sigma_north_m);
 }
 
 }  // namespace
@@ -126,6 +138,7 @@ int run_daemon(Config config, const RunOptions& options) {
       const std::string line = counters_line(pipeline, ports);
       spdlog::info("{}", line);
       sd_notifyf(0, "STATUS=%s", line.c_str());
+      spdlog::info("{}", solution_line(pipeline.solution()));
       log_tick();
     });
   };
@@ -183,6 +196,7 @@ int run_daemon(Config config, const RunOptions& options) {
   }
   io.run();
   spdlog::info("{}", counters_line(pipeline, ports));
+  spdlog::info("{}", solution_line(pipeline.solution()));
   if (config.init.state_file && pipeline.solution().mode != NavMode::kInitialising) {
     write_state(*config.init.state_file, pipeline.solution());
   }
