@@ -17,41 +17,58 @@ candump -L vcan0 >"$cap" &
 dump=$!
 "$navgw" run --config "$config" --duration $((duration + 4)) >"$dir/navgw.log" 2>&1 &
 gateway=$!
+# The live view: navgw's own periodic lines (health.log_interval_s, 10 s in this configuration), the
+# counters line for the mode and the solution line after it, shown as navgw writes them. Nothing re-reads
+# the capture: in a single-CPU guest, grepping a capture that grows by some 1400 lines a second stalls
+# canplayer long enough for navgw to time the IMU and wheels out (issue #14). Nor does the view start a
+# process while the player plays (forks are slow in a UML guest; the IMU times out after 20 ms): one
+# `tail -f`, started before the player, and shell built-ins read two lines per interval.
+view() {
+  mode=""
+  start_s=""
+  tail -n +1 -f --pid="$gateway" "$dir/navgw.log" 2>/dev/null | while IFS= read -r line; do
+    # [YYYY-MM-DD HH:MM:SS.mmm]: seconds of the day, for "t+" since navgw started.
+    case $line in "["[0-9][0-9][0-9][0-9]-[0-9][0-9]-[0-9][0-9]" "[0-9][0-9]:[0-9][0-9]:[0-9][0-9]*) ;; *) continue ;; esac
+    hms=${line#\[* }
+    hms=${hms%%.*}
+    h=${hms%%:*}
+    m=${hms#*:}
+    m=${m%%:*}
+    sec=${hms##*:}
+    now_s=$((${h#0} * 3600 + ${m#0} * 60 + ${sec#0}))
+    [ -n "$start_s" ] || start_s=$now_s
+    case $line in
+      *"] rx "*" frames "*)
+        # The mode is the counters line's last word: a number (dbc/nav_output.dbc NAV_MODE) or its name.
+        mode=${line##* }
+        case $mode in
+          0) mode=initialising ;; 1) mode=aligning ;; 2) mode=navigating ;; 3) mode=dead_reckoning ;;
+          4) mode=invalid ;;
+        esac
+        ;;
+      *"] solution: "*)
+        # lat X deg, lon X deg, heading X deg, speed X m/s, odometer X m, 1-sigma north X m
+        set -f
+        IFS=' ,'
+        # shellcheck disable=SC2086
+        set -- ${line#*] solution: }
+        unset IFS
+        set +f
+        printf '  t+%3d s  mode %-14s lat %-11s lon %-11s heading %5s deg  speed %5s m/s  odometer %7s m  1-sigma north %s m\n' \
+          $(((now_s - start_s + 86400) % 86400)) "$mode" "$2" "$5" "$8" "${11}" "${14}" "${18}"
+        ;;
+    esac
+  done
+}
+view &
+viewer=$!
 sleep 1
 echo "  playing $duration s of drive onto vcan0; navgw's view of its solution every 10 s:"
 canplayer -I "$dir/drive.log" vcan0=can0 &
 player=$!
-
-# The live view: navgw's own periodic lines (health.log_interval_s, 10 s in this configuration), the
-# counters line for the mode and the solution line after it, shown as they appear in navgw.log. Nothing
-# re-reads the capture: in a single-CPU guest, grepping a capture that grows by some 1400 lines a second
-# stalls canplayer long enough for navgw to time the IMU and wheels out (issue #14). navgw.log grows by
-# two lines per interval, so each look at it is constant work.
-view() {
-  tail -n 12 "$dir/navgw.log" | awk -v t="$1" '
-    / rx [0-9]+ frames / { mode = $NF }
-    /\] solution: / { s = $0; sub(/.*\] solution: /, "", s); n = split(s, f, /[ ,]+/) }
-    END {
-      # The mode is the counters line'\''s last word, a number (dbc/nav_output.dbc NAV_MODE) or its name.
-      split("initialising aligning navigating dead_reckoning invalid", names, " ")
-      if (mode ~ /^[0-9]+$/ && (mode + 1) in names) mode = names[mode + 1]
-      for (i = 1; i < n; i++) v[f[i]] = f[i + 1]
-      printf "  t+%3d s  mode %-14s lat %-11s lon %-11s heading %5s deg  speed %5s m/s  odometer %7s m  1-sigma north %s m\n",
-             t, mode, v["lat"], v["lon"], v["heading"], v["speed"], v["odometer"], v["north"]
-    }'
-}
-start_s=$(date +%s)
-shown=0
-while kill -0 "$player" 2>/dev/null; do
-  sleep 1
-  lines=$(grep -c '] solution: ' "$dir/navgw.log" || true)
-  if [ "$lines" -gt "$shown" ]; then
-    shown=$lines
-    view $(($(date +%s) - start_s))
-  fi
-done
 wait "$player"
 wait "$gateway" || { echo "vcan_demo: navgw run failed:" >&2; cat "$dir/navgw.log" >&2; exit 1; }
+wait "$viewer" 2>/dev/null || true
 sleep 0.5
 kill "$dump"
 wait "$dump" 2>/dev/null || true
