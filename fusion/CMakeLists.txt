@@ -2,6 +2,7 @@
 # Dead reckoning, the strapdown and planar Kalman filters, the fallback between them and the delayed
 # fusion horizon. The gateway's navigator factory configures them.
 add_library(fusion
+  src/validity.cpp
   src/vehicle_inputs.cpp
   src/dr_navigator.cpp
   src/ins_navigator.cpp
@@ -20,6 +21,7 @@ if(NAVGW_BUILD_TESTS)
       tests/fallback_navigator_test.cpp
       tests/ins_navigator_test.cpp
       tests/planar_navigator_test.cpp
+      tests/validity_test.cpp
       tests/vehicle_inputs_test.cpp
     LIBS navgw::fusion navgw::sim)
 endif()

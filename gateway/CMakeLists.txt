@@ -26,6 +26,7 @@ if(NAVGW_BUILD_TESTS)
   navgw_add_gtest(gateway_tests
     SOURCES
       tests/fake_port_test.cpp
+      tests/receive_clock_test.cpp
       tests/state_file_test.cpp
       tests/toml_reader_test.cpp
       tests/config_test.cpp

@@ -19,6 +19,7 @@ add_library(nav
   src/magnetometer.cpp
   src/odometry.cpp
   src/odometry_gyro_bias.cpp
+  src/sample_interval.cpp
 )
 add_library(navgw::nav ALIAS nav)
 target_include_directories(nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -48,6 +49,7 @@ if(NAVGW_BUILD_TESTS)
       tests/imu_model_test.cpp
       tests/magnetometer_test.cpp
       tests/odometry_test.cpp
+      tests/sample_interval_test.cpp
     LIBS navgw::nav navgw::sim)
 endif()
 

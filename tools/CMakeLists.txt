@@ -38,6 +38,7 @@ if(NAVGW_BUILD_TESTS)
     SOURCES
       tests/trajectory_io_test.cpp
       tests/truth_compare_test.cpp
+      tests/replay_time_gap_test.cpp
       tests/summary_test.cpp
       tests/plots_test.cpp
       tests/replay_files_test.cpp

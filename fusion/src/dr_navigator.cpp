@@ -13,12 +13,13 @@ namespace {
 
 constexpr double kWheelsAtRestMps = 0.01;  // every wheel slower than this: the vehicle stands
 constexpr double kStandardGravityMps2 = 9.80665;
+constexpr double kStartHeightSigmaM = 10.0;  // of the start's height without a barometer
 
 }  // namespace
 
 DeadReckoningNavigator::DeadReckoningNavigator(const DrNavigatorConfig& config)
     : config_(config),
-      inputs_(config.common.odometry),
+      inputs_(config.common.odometry, config.common.sample_intervals),
       detector_(nav::StationaryDetectorConfig{}),
       initial_heading_sigma_rad_(config.common.initial_heading_sigma_rad) {
   if (config_.common.initial_position)
@@ -35,6 +36,33 @@ void DeadReckoningNavigator::continue_from(double t_s, const Solution& s) {
   initial_position_sigma_m_ = std::hypot(s.sigma_north_m, s.sigma_east_m);
   distance_abs_m_ = 0.0;
   cross_track_sigma_m_ = 0.0;
+  distance_before_m_ = 0.0;
+}
+
+std::uint8_t DeadReckoningNavigator::propagation_sensor() const noexcept {
+  switch (config_.rate_source) {
+    case RateSource::kImu:
+      return kSensorImu;
+    case RateSource::kEsc:
+      return kSensorEsc;
+    case RateSource::kNone:
+      break;
+  }
+  return kSensorWheels;
+}
+
+bool DeadReckoningNavigator::bridge(double t_s, double gap_s) {
+  // A rest that spans the gap is not one: the bias estimate at rest starts again.
+  detector_.reset();
+  rest_since_s_ = -1.0;
+  last_rate_t_s_ = -1.0;
+  if (!dr_) return false;
+  Solution s;
+  fill(t_s, s);
+  grow_through_gap(s, gap_s);
+  continue_from(t_s, s);
+  distance_before_m_ = s.distance_m;
+  return true;
 }
 
 void DeadReckoningNavigator::start(double t_s, const nav::Geodetic& position, double heading_rad) {
@@ -259,14 +287,17 @@ void DeadReckoningNavigator::fill(double t_s, Solution& out) const {
   out.vn_mps = out.speed_mps * std::cos(sol.heading_rad) * cp;
   out.ve_mps = out.speed_mps * std::sin(sol.heading_rad) * cp;
   out.vd_mps = -out.speed_mps * std::sin(level_.pitch_rad);
-  out.distance_m = sol.distance_m;
+  out.distance_m = distance_before_m_ + sol.distance_m;
   out.dead_reckoning_s = t_s - t_start_s_;
 
   out.sigma_heading_rad = heading_sigma_rad(t_s);
   const double along = config_.odometer_scale_sigma * distance_abs_m_;
   const double sigma_h = std::hypot(initial_position_sigma_m_, std::hypot(along, cross_track_sigma_m_));
   out.sigma_north_m = out.sigma_east_m = sigma_h / std::numbers::sqrt2;
-  out.sigma_down_m = baro_height_m_ ? 1.0 : 10.0;
+  // With the barometer its height; without, the start's height, wrong by the road's grade (at most
+  // kGapTiltRad, taken as 3 sigma) over the distance driven.
+  out.sigma_down_m =
+      baro_height_m_ ? 1.0 : std::hypot(kStartHeightSigmaM, nav::kGapTiltRad / 3.0 * distance_abs_m_);
   const double sv = 0.05 + config_.odometer_scale_sigma * std::abs(out.speed_mps);
   out.sigma_vn_mps = out.sigma_ve_mps =
       std::hypot(sv, std::abs(out.speed_mps) * out.sigma_heading_rad) / std::numbers::sqrt2;
@@ -281,8 +312,8 @@ void DeadReckoningNavigator::fill(double t_s, Solution& out) const {
   if (levelled_) out.valid |= kAttitudeValid;
   if (rate_ok) out.valid |= kHeadingValid;
   if (wheels_ok) out.valid |= kVelocityValid;
-  if (wheels_ok && rate_ok && sigma_h < config_.max_position_sigma_m) out.valid |= kPositionValid;
-  out.valid |= kAltitudeValid;  // the initial height, or the calibrated barometer
+  if (wheels_ok && rate_ok) out.valid |= kPositionValid | kAltitudeValid;  // the start's height carried on
+  if (baro_height_m_ && (timed_out & kSensorBaro) == 0) out.valid |= kAltitudeValid;  // the barometer's
   if (bias_sigma_from_rest_radps_ || bias_time_s_ > 0) out.valid |= kCalibrationValid;
   if (levelled_ || bias_sigma_from_rest_radps_) out.valid |= kAlignmentConverged;
   const bool learning = config_.standstill_bias && stationary_ && !bias_sigma_from_rest_radps_ &&
@@ -294,6 +325,7 @@ void DeadReckoningNavigator::fill(double t_s, Solution& out) const {
   } else {
     out.mode = NavMode::kDeadReckoning;
   }
+  finish_validity(out, config_.common.validity);
 }
 
 }  // namespace navgw::gw

@@ -12,6 +12,8 @@ namespace {
 // How often the filter's solution is examined (s of input time): a tenth of a second loses at most that
 // much of a failing filter's output and costs one solution per 0.1 s.
 constexpr double kCheckIntervalS = 0.1;
+// Longer than a few check intervals since the filter was last usable, the input has stopped in between.
+constexpr double kMaxExtrapolationS = 1.0;
 
 }  // namespace
 
@@ -38,9 +40,17 @@ void FallbackNavigator::check(double t_s) {
   }
   if (falling_back_) return;
   if (have_usable_) {
-    // Hand over from where the filter last was usable, moved on to now.
+    // Hand over from where the filter last was usable, moved on to now: extrapolated over a check
+    // interval; held through a gap (the input stopped, or the filter bridged one since: the time it lost
+    // may be longer than the span, when samples were dropped) with its growth (grow_through_gap).
     Solution from = last_usable_;
-    extrapolate_solution(from, t_s - last_usable_t_s_);
+    const double span_s = t_s - last_usable_t_s_;
+    const bool bridged = s.time_faults.bridged != last_usable_.time_faults.bridged;
+    if (!bridged && span_s <= kMaxExtrapolationS) {
+      extrapolate_solution(from, span_s);
+    } else {
+      grow_through_gap(from, bridged ? std::max(span_s, s.time_faults.last_gap_s) : span_s);
+    }
     dr_->continue_from(t_s, from);
     distance_offset_m_ = from.distance_m;
     falling_back_ = true;

@@ -20,6 +20,10 @@ constexpr double kInMotionLevelSigmaRad = 0.05;
 constexpr double kNoHeightSigmaM = 1e4;
 constexpr double kInMotionMaxFixAgeS = 0.5;  // the GNSS velocity must describe the current motion
 constexpr double kZuptIntervalS = 0.02;      // zero-velocity / zero-rate updates at most at 50 Hz
+constexpr double kFirstIntervalS = 0.01;     // the interval of an IMU sample without a previous one
+// The largest heading growth (1 sigma) a filter is carried through a gap with: 3 deg, where the
+// linearised attitude error model still holds (small-angle error under 1 % at 3 sigma).
+constexpr double kMaxCarriedHeadingRad = 0.05;
 
 // A stored calibration is the filter's best start; the prior sigmas stay, as tyres, load or the
 // mounting may have changed since.
@@ -50,16 +54,18 @@ InsNavigator::InsNavigator(const InsNavigatorConfig& config)
     : config_(config),
       ekf_(config.ekf),
       detector_(nav::StationaryDetectorConfig{}),
-      inputs_(config.common.odometry) {}
+      inputs_(config.common.odometry, config.common.sample_intervals) {}
 
 void InsNavigator::update(const Measurement& measurement) {
   inputs_.dispatch(measurement, *this);
 }
 
 void InsNavigator::initialize(double t_s, const nav::StationaryStatus& rest) {
-  const nav::Geodetic position = config_.common.initial_position.value_or(fix_.value_or(nav::Geodetic{}));
-  double heading = config_.common.initial_heading_rad.value_or(0.0);
-  double sigma_heading = config_.common.initial_heading_sigma_rad;
+  const nav::Geodetic position =
+      restart_ ? restart_->position
+               : config_.common.initial_position.value_or(fix_.value_or(nav::Geodetic{}));
+  double heading = restart_ ? restart_->heading_rad : config_.common.initial_heading_rad.value_or(0.0);
+  double sigma_heading = restart_ ? restart_->sigma_heading_rad : config_.common.initial_heading_sigma_rad;
   if (config_.common.heading_from_magnetometer() && mag_heading_rad_) {
     heading = *mag_heading_rad_;
     sigma_heading = config_.ekf.noise.mag_heading_rad;
@@ -74,10 +80,10 @@ void InsNavigator::initialize(double t_s, const nav::StationaryStatus& rest) {
   init.sigma_level_rad = a.sigma_level_rad;
   init.sigma_heading_rad = a.sigma_heading_rad;
   init.level_from_specific_force = true;  // levelled at rest: the tilt error is the accel bias over g
-  start_filter(t_s, init);
+  start_filter(t_s, init, restart_.has_value());
 }
 
-void InsNavigator::start_filter(double t_s, nav::EkfInitialState& init) {
+void InsNavigator::start_filter(double t_s, nav::EkfInitialState& init, bool held_position) {
   // A position from a GNSS fix has the fix's vertical accuracy as its height sigma.
   if (!config_.common.initial_position) init.sigma_height_m = fix_sigma_height_m_;
   if (baro_height_m_) {
@@ -86,6 +92,19 @@ void InsNavigator::start_filter(double t_s, nav::EkfInitialState& init) {
     init.baro_bias_from_height = true;
   }
   apply_calibration(config_.common.calibration, init);
+  if (restart_) {
+    // A restart after a gap keeps the sensor-error estimates, and a held position its grown accuracy.
+    init.gyro_bias_radps = restart_->calibration.gyro_bias_radps;
+    init.accel_bias_mps2 = restart_->calibration.accel_bias_mps2;
+    init.odo_scale_error = restart_->calibration.odo_scale_error;
+    init.mount_pitch_rad = restart_->calibration.mount_pitch_rad;
+    init.mount_yaw_rad = restart_->calibration.mount_yaw_rad;
+    if (held_position) {
+      init.sigma_horizontal_m = restart_->sigma_horizontal_m;
+      init.sigma_height_m = restart_->sigma_height_m;
+    }
+    restart_.reset();
+  }
   // The heading above is the vehicle's (configured, magnetic or GNSS course); the IMU's differs by the
   // mounting yaw, C_b_n = C_v_n C_b_v: turn the attitude about the local vertical by it.
   init.nav.C_b_n = nav::dcm_from_euler({0.0, 0.0, init.mount_yaw_rad}) * init.nav.C_b_n;
@@ -101,18 +120,43 @@ void InsNavigator::initialize_in_motion(double t_s) {
   const nav::LevelAttitude level = nav::level_from_specific_force(ekf_.f_ib_b_mps2());
   nav::EkfInitialState init;
   init.nav.t_s = t_s;
-  init.nav.pos = config_.common.initial_position.value_or(*fix_);
+  init.nav.pos = restart_ ? *fix_ : config_.common.initial_position.value_or(*fix_);
   init.nav.v_eb_n_mps = v;
   init.nav.C_b_n = nav::dcm_from_euler({level.roll_rad, level.pitch_rad, std::atan2(v.y(), v.x())});
   init.sigma_level_rad = kInMotionLevelSigmaRad;
   init.sigma_heading_rad = fix_velocity_sigma_mps_ / std::hypot(v.x(), v.y());
-  start_filter(t_s, init);
+  start_filter(t_s, init, false);
   moved_ = true;
+}
+
+bool InsNavigator::bridge(double t_s, double gap_s) {
+  // A rest that spans the gap is not one.
+  detector_.reset();
+  stationary_ = false;
+  const double cycle_s = inputs_.cycle_s(kSensorImu) > 0.0 ? inputs_.cycle_s(kSensorImu) : kFirstIntervalS;
+  last_imu_t_s_ = std::max(last_imu_t_s_, t_s - cycle_s);
+  if (!ekf_.initialized()) return false;
+  const nav::GapGrowth growth = nav::gap_growth(gap_s, ekf_.state().nav.v_eb_n_mps.norm());
+  if (growth.heading_rad <= kMaxCarriedHeadingRad) {
+    ekf_.bridge_gap(last_imu_t_s_, gap_s);
+    return true;
+  }
+  Solution held;
+  fill(t_s, held);
+  grow_through_gap(held, gap_s);
+  restart_ = Restart{{held.lat_rad, held.lon_rad, held.h_m},
+                     std::hypot(held.sigma_north_m, held.sigma_east_m) / std::numbers::sqrt2,
+                     held.sigma_down_m,
+                     held.heading_rad,
+                     held.sigma_heading_rad,
+                     ekf_.state()};
+  ekf_ = nav::Ekf(config_.ekf);
+  return true;
 }
 
 void InsNavigator::on(const nav::ImuSample& sample) {
   if (last_imu_t_s_ >= 0 && !(sample.t_s > last_imu_t_s_)) return;
-  const double t_prev = last_imu_t_s_ < 0 ? sample.t_s - 0.01 : last_imu_t_s_;
+  const double t_prev = last_imu_t_s_ < 0 ? sample.t_s - kFirstIntervalS : last_imu_t_s_;
   last_imu_t_s_ = sample.t_s;
   inputs_.mark_used(kSensorImu, sample.t_s);
   const bool have_odo = inputs_.have_odometry();
@@ -121,7 +165,13 @@ void InsNavigator::on(const nav::ImuSample& sample) {
   stationary_ = st.stationary && (!have_odo || inputs_.wheels_silent(sample.t_s));
   if (!ekf_.initialized()) {
     (void)ekf_.predict(nav::to_increment(sample, t_prev));  // only keeps the latest rates for fill()
-    if (stationary_ && (config_.common.initial_position || fix_)) {
+    // After a gap the filter starts again at rest only with a heading it can linearise about (held or
+    // magnetic); without, it waits for a GNSS course (an EKF started with tens of degrees of heading
+    // error converges to a confident wrong heading).
+    const bool can_start = restart_ ? restart_->sigma_heading_rad <= kMaxCarriedHeadingRad ||
+                                          (config_.common.heading_from_magnetometer() && mag_heading_rad_)
+                                    : config_.common.initial_position || fix_;
+    if (stationary_ && can_start) {
       initialize(sample.t_s, st);
     } else if (!stationary_ && fix_velocity_ && sample.t_s - fix_t_s_ <= kInMotionMaxFixAgeS &&
                std::hypot(fix_velocity_->x(), fix_velocity_->y()) >= config_.min_course_speed_mps) {
@@ -298,14 +348,14 @@ void InsNavigator::fill(double t_s, Solution& out) const {
       (inputs_.timed_out() & kSensorImu) == 0 && (flags & nav::flag_bit(nav::EkfFlag::kBadImu)) == 0U;
   out.valid = 0;
   if (imu_ok && !fault) {
-    out.valid |= kAttitudeValid | kVelocityValid | kAltitudeValid;
-    if (out.sigma_heading_rad < 0.1) out.valid |= kHeadingValid;
+    out.valid |= kAttitudeValid | kHeadingValid | kVelocityValid | kAltitudeValid;
     if ((flags & nav::flag_bit(nav::EkfFlag::kPositionInvalid)) == 0U) out.valid |= kPositionValid;
   }
   if (s(kGyroBias + 2) < 0.5 * config_.ekf.initial.gyro_bias_radps) out.valid |= kCalibrationValid;
   if (std::max(s(kAtt), s(kAtt + 1)) < kAlignedTiltSigmaRad) out.valid |= kAlignmentConverged;
   if (fault) out.valid |= kNumericalFault;
   out.mode = inputs_.filter_mode(t_s, imu_ok && !fault, moved_);
+  finish_validity(out, config_.common.validity);
 }
 
 }  // namespace navgw::gw

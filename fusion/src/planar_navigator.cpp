@@ -10,12 +10,11 @@ namespace navgw::gw {
 namespace {
 
 constexpr double kGyroCalibratedRadps = 5.0e-4;  // yaw-rate bias known to 0.03 deg/s: calibration valid
-constexpr double kHeadingValidRad = 0.1;
 
 }  // namespace
 
 PlanarNavigator::PlanarNavigator(const PlanarNavigatorConfig& config)
-    : config_(config), ekf_(config.ekf), inputs_(config.common.odometry) {
+    : config_(config), ekf_(config.ekf), inputs_(config.common.odometry, config.common.sample_intervals) {
   if (config_.common.initial_position) {
     height_m_ = config_.common.initial_position->h_m;
     height_known_ = true;
@@ -65,12 +64,23 @@ void PlanarNavigator::try_initialize(double t_s) {
   start_t_s_ = t_s;
 }
 
+bool PlanarNavigator::bridge(double t_s, double gap_s) {
+  if (!ekf_.initialized()) return false;
+  ekf_.bridge_gap(t_s, gap_s);
+  return true;
+}
+
+void PlanarNavigator::predict_to(double t_s) {
+  if (t_s - yaw_rate_t_s_ <= inputs_.gap_bound_s(kSensorEsc)) ekf_.predict(t_s);
+}
+
 void PlanarNavigator::on(const EscSample& sample) {
   inputs_.mark_used(kSensorEsc, sample.t_s);
   accel_x_mps2_ = sample.accel_x_mps2;
   accel_y_mps2_ = sample.accel_y_mps2;
   ekf_.predict(sample.t_s);
   yaw_rate_radps_ = sample.yaw_rate_radps;
+  yaw_rate_t_s_ = sample.t_s;
   have_yaw_rate_ = true;
   ekf_.set_yaw_rate(sample.yaw_rate_radps);
   try_initialize(sample.t_s);
@@ -95,7 +105,7 @@ void PlanarNavigator::on(const WheelSample& sample) {
   const nav::OdometryOutput& out = inputs_.odometry();
   const double max_wheel_mps = inputs_.max_wheel_speed_mps();
   if (max_wheel_mps > 0.0) moved_ = moved_ || ekf_.initialized();
-  ekf_.predict(sample.t_s);
+  predict_to(sample.t_s);
   // A slipping wheel's speed is not the vehicle's: hold the last trusted speed through the slip.
   if (out.trusted()) ekf_.set_speed(out.speed_mps);
   if (!ekf_.initialized() || !out.trusted()) return;
@@ -127,7 +137,7 @@ void PlanarNavigator::on(const MagSample& sample) {
                                            config_.common.declination_rad);
   try_initialize(sample.t_s);
   if (!config_.common.heading_from_magnetometer() || !ekf_.initialized()) return;
-  ekf_.predict(sample.t_s);
+  predict_to(sample.t_s);
   const nav::UpdateResult r = ekf_.update_heading(*mag_heading_rad_);
   inputs_.note(r, kMagRejected);
   if (r.fused > 0) inputs_.mark_used(kSensorMag, sample.t_s);
@@ -147,7 +157,7 @@ void PlanarNavigator::on(const GnssSample& sample) {
   }
   try_initialize(sample.t_s);
   if (!ekf_.initialized()) return;
-  ekf_.predict(sample.t_s);
+  predict_to(sample.t_s);
   if (sample.h_m && !config_.common.has_baro) {
     height_m_ = *sample.h_m;
     gnss_height_ = true;
@@ -228,17 +238,21 @@ void PlanarNavigator::fill(double t_s, Solution& out) const {
   const std::uint32_t flags = ekf_.flags();
   const bool fault = (flags & nav::kPlanarEkfNumericalFaults) != 0U;
   const bool rate_ok = (inputs_.timed_out() & kSensorEsc) == 0;
+  // The speed is the wheels': without them the prediction runs on a held speed.
+  const bool wheels_ok = (inputs_.timed_out() & kSensorWheels) == 0;
   // Roll and pitch are not estimated: the attitude stays invalid, the heading carries the information.
   out.valid = 0;
   if (rate_ok && !fault) {
-    out.valid |= kVelocityValid;
+    out.valid |= kHeadingValid;
     if (height_known_) out.valid |= kAltitudeValid;
-    if (out.sigma_heading_rad < kHeadingValidRad) out.valid |= kHeadingValid;
-    if ((flags & nav::flag_bit(nav::PlanarEkfFlag::kPositionInvalid)) == 0U) out.valid |= kPositionValid;
+    if (wheels_ok) out.valid |= kVelocityValid;
+    if (wheels_ok && (flags & nav::flag_bit(nav::PlanarEkfFlag::kPositionInvalid)) == 0U)
+      out.valid |= kPositionValid;
   }
   if (s(kYawRateBias) < kGyroCalibratedRadps) out.valid |= kCalibrationValid;
   if (fault) out.valid |= kNumericalFault;
   out.mode = inputs_.filter_mode(t_s, rate_ok && !fault, moved_);
+  finish_validity(out, config_.common.validity);
 }
 
 }  // namespace navgw::gw

@@ -52,6 +52,8 @@ void VehicleInputs::fill_status(double t_s, Solution& out) const noexcept {
   out.timed_out = timed_out_;
   out.events = events_;
   out.used = used_.recent(t_s);
+  out.time_faults = time_faults_;
+  out.time_discontinuity = t_s - time_faults_.bridged_at_s <= kUsedHoldS;
 }
 
 void VehicleInputs::fill_odometry(double odo_scale_error, Solution& out) const noexcept {

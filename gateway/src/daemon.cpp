@@ -19,15 +19,16 @@
 #include <vector>
 
 #include "navgw/gateway/pipeline.hpp"
+#include "navgw/gateway/receive_clock.hpp"
 #include "navgw/gateway/socketcan_port.hpp"
 #include "navgw/gateway/state_file.hpp"
 
 namespace navgw::gw {
 namespace {
 
-std::int64_t realtime_ns() {
+std::int64_t clock_ns(clockid_t clock) {
   timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
+  clock_gettime(clock, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
@@ -87,6 +88,19 @@ int run_daemon(Config config, const RunOptions& options) {
     o.receive_buffer_bytes = pipeline.bus(b).receive_buffer_bytes;
     ports.push_back(std::make_unique<SocketCanPort>(io, o));
   }
+  // Frames and slots on the step-free navigation time base (receive_clock.hpp).
+  ReceiveClock clock;
+  const auto navigation_now = [&] {
+    const std::int64_t realtime = clock_ns(CLOCK_REALTIME);
+    if (clock.observe(realtime, clock_ns(CLOCK_MONOTONIC))) {
+      spdlog::warn(
+          "the wall clock (CLOCK_REALTIME) stepped by {:+.3f} s (step {}): SOLUTION_TIME follows it, the "
+          "navigation keeps monotonic time",
+          static_cast<double>(clock.last_step_ns()) * 1e-9, clock.steps());
+      pipeline.set_wall_clock(clock.steps(), static_cast<double>(clock.wall_offset_ns()) * 1e-9);
+    }
+    return clock.to_navigation(realtime);
+  };
   SocketCanPort& out_port = *ports[pipeline.output_bus()];
   std::uint64_t tx_not_sent = 0;
   const Pipeline::OutputSink sink = [&](std::int64_t, const can::Frame& frame) {
@@ -95,14 +109,18 @@ int run_daemon(Config config, const RunOptions& options) {
   };
   for (std::size_t b = 0; b < ports.size(); ++b) {
     const std::string iface = ports[b]->interface_name();
-    ports[b]->start([&pipeline, &sink, b](const can::TimedFrame& f) { pipeline.on_frame(b, f, sink); },
-                    [iface](const HealthEvent& e) {
-                      if (e.kind == HealthKind::kInterfaceUp || e.kind == HealthKind::kReopened) {
-                        spdlog::info("{}", describe(e, iface));
-                      } else {
-                        spdlog::warn("{}", describe(e, iface));
-                      }
-                    });
+    ports[b]->start(
+        [&pipeline, &sink, &clock, &navigation_now, b](const can::TimedFrame& f) {
+          (void)navigation_now();
+          pipeline.on_frame(b, can::TimedFrame{clock.to_navigation(f.t_ns), f.frame}, sink);
+        },
+        [iface](const HealthEvent& e) {
+          if (e.kind == HealthKind::kInterfaceUp || e.kind == HealthKind::kReopened) {
+            spdlog::info("{}", describe(e, iface));
+          } else {
+            spdlog::warn("{}", describe(e, iface));
+          }
+        });
   }
 
   // Set by stop(). A timer that expired before stop() cancelled it still runs its handler with success:
@@ -112,7 +130,7 @@ int run_daemon(Config config, const RunOptions& options) {
   // Output slots are due on the receive clock; the steady timer only measures the wait until the next.
   boost::asio::steady_timer slot_timer(io);
   std::function<void()> schedule = [&] {
-    const std::int64_t now = realtime_ns();
+    const std::int64_t now = navigation_now();
     std::int64_t next = pipeline.next_output_ns();
     if (next == std::numeric_limits<std::int64_t>::max() || next < now) next = now + 1'000'000;
     slot_timer.expires_after(std::chrono::nanoseconds(next - now));
@@ -122,11 +140,11 @@ int run_daemon(Config config, const RunOptions& options) {
       for (const auto& p : ports)
         dropped += p->counters().tx_dropped;
       pipeline.set_tx_dropped(dropped + tx_not_sent);
-      pipeline.advance(realtime_ns(), sink);
+      pipeline.advance(navigation_now(), sink);
       schedule();
     });
   };
-  pipeline.advance(realtime_ns(), sink);
+  pipeline.advance(navigation_now(), sink);
   schedule();
 
   boost::asio::steady_timer log_timer(io);

@@ -45,6 +45,8 @@ CommonNavigatorConfig common_config_from(const Config& c) {
   if (c.mag) n.declination_rad = c.mag->declination_deg * kDeg;
   n.has_baro = c.baro.has_value();
   n.calibration = c.init.calibration;
+  n.sample_intervals.gap_cycles = c.health.timeout_cycles;
+  n.validity.max_position_sigma_m = c.navigation.max_position_sigma_m;
   return n;
 }
 
@@ -118,7 +120,7 @@ DrNavigatorConfig dr_config_from(const Config& c) {
   d.rate_source = c.imu ? RateSource::kImu : c.esc ? RateSource::kEsc : RateSource::kNone;
   d.standstill_bias = c.navigation.standstill_bias;
   d.odometry_bias = c.navigation.odometry_bias;
-  d.max_position_sigma_m = c.navigation.max_position_sigma_m;
+
   if (c.baro) {
     d.baro_height_change_only = c.baro->mode == BaroModeConfig::kHeightChange;
     d.baro_standard = c.baro->mode == BaroModeConfig::kStandard;

@@ -59,7 +59,12 @@ OutputScheduler::OutputScheduler(const OutputConfig& config, std::shared_ptr<con
       const OutputQuantity* q = find_output_quantity(sig);
       if (q == nullptr)
         throw ConfigError(fmt::format("{}: {}.{} is not a quantity navgw publishes", dbc, m.name(), sig));
-      s.fields.push_back({i, q->get});
+      std::optional<double> not_available;
+      if (const std::optional<std::int64_t> raw = s.codec->raw_for_label(i, "not_available")) {
+        const can::Signal& signal = m.signals()[i];
+        not_available = static_cast<double>(*raw) * signal.factor + signal.offset;
+      }
+      s.fields.push_back({i, q->get, not_available});
     }
     s.values.assign(m.signals().size(), std::nullopt);
     messages_.push_back(std::move(s));
@@ -71,8 +76,10 @@ void OutputScheduler::emit(Scheduled& m, std::int64_t slot_ns, const Solution& s
                            const Sink& sink) {
   const double slot_s = static_cast<double>(slot_ns) * 1e-9;
   std::fill(m.values.begin(), m.values.end(), std::nullopt);
-  for (const Field& f : m.fields)
-    m.values[f.signal] = f.get(s, d, slot_s);
+  for (const Field& f : m.fields) {
+    const double v = f.get(s, d, slot_s);
+    m.values[f.signal] = !std::isfinite(v) && f.not_available ? *f.not_available : v;
+  }
   can::Frame frame;
   std::array<can::EncodeIssue, 4> issues{};
   const can::EncodeResult r = m.codec->encode(m.values, frame, can::RangePolicy::kSaturate, issues);

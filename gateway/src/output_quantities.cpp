@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace navgw::gw {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kNotAvailable = std::numeric_limits<double>::quiet_NaN();
 
 constexpr double bit(std::uint8_t flags, std::uint8_t mask) {
   return (flags & mask) != 0 ? 1.0 : 0.0;
@@ -37,6 +39,16 @@ constexpr void set_bit(std::uint8_t& flags, std::uint8_t mask, double value) {
           return static_cast<double>(s.MEMBER);                                             \
         },                                                                                  \
         [](Solution& s, double v) { s.MEMBER = static_cast<std::uint8_t>(std::lround(v)); } \
+  }
+// A 1-sigma accuracy: published only while its quantity is valid, else "not available" (NaN, which the
+// output encodes as the signal's not_available value; fusion/validity.hpp).
+#define NAVGW_ACCURACY(NAME, MEMBER, VALID)                                 \
+  OutputQuantity {                                                          \
+    NAME,                                                                   \
+        [](const Solution& s, const OutputDiagnostics&, double) -> double { \
+          return (s.valid & (VALID)) != 0 ? s.MEMBER : kNotAvailable;       \
+        },                                                                  \
+        [](Solution& s, double v) { s.MEMBER = v; }                         \
   }
 // Published only (see OutputQuantity::set).
 #define NAVGW_PUBLISHED(NAME, EXPR)                                             \
@@ -109,28 +121,30 @@ const std::array kQuantities{
     NAVGW_BYTE("TIMEOUT_FLAGS", timed_out),
     NAVGW_BYTE("EVENT_FLAGS", events),
     NAVGW_FIELD("DEAD_RECKONING_TIME", dead_reckoning_s, 1.0),
-    NAVGW_PUBLISHED("SOLUTION_TIME", t),
+    NAVGW_PUBLISHED("SOLUTION_TIME", t + d.wall_offset_s),
     NAVGW_FIELD("LATITUDE", lat_rad, kRadToDeg),
     NAVGW_FIELD("LONGITUDE", lon_rad, kRadToDeg),
     NAVGW_FIELD("ALTITUDE", h_m, 1.0),
-    NAVGW_FIELD("NORTH_ACCURACY", sigma_north_m, 1.0),
-    NAVGW_FIELD("EAST_ACCURACY", sigma_east_m, 1.0),
-    NAVGW_FIELD("ALTITUDE_ACCURACY", sigma_down_m, 1.0),
+    NAVGW_ACCURACY("NORTH_ACCURACY", sigma_north_m, kPositionValid),
+    NAVGW_ACCURACY("EAST_ACCURACY", sigma_east_m, kPositionValid),
+    NAVGW_ACCURACY("ALTITUDE_ACCURACY", sigma_down_m, kAltitudeValid),
     NAVGW_FIELD("VELOCITY_N", vn_mps, 1.0),
     NAVGW_FIELD("VELOCITY_E", ve_mps, 1.0),
     NAVGW_FIELD("VELOCITY_D", vd_mps, 1.0),
-    NAVGW_FIELD("VELOCITY_N_ACCURACY", sigma_vn_mps, 1.0),
-    NAVGW_FIELD("VELOCITY_E_ACCURACY", sigma_ve_mps, 1.0),
-    NAVGW_FIELD("VELOCITY_D_ACCURACY", sigma_vd_mps, 1.0),
+    NAVGW_ACCURACY("VELOCITY_N_ACCURACY", sigma_vn_mps, kVelocityValid),
+    NAVGW_ACCURACY("VELOCITY_E_ACCURACY", sigma_ve_mps, kVelocityValid),
+    NAVGW_ACCURACY("VELOCITY_D_ACCURACY", sigma_vd_mps, kVelocityValid),
     NAVGW_PUBLISHED("VELOCITY_ACCURACY",
-                    std::sqrt(s.sigma_vn_mps* s.sigma_vn_mps + s.sigma_ve_mps * s.sigma_ve_mps +
-                              s.sigma_vd_mps * s.sigma_vd_mps)),
+                    (s.valid & kVelocityValid) != 0
+                        ? std::sqrt(s.sigma_vn_mps * s.sigma_vn_mps + s.sigma_ve_mps * s.sigma_ve_mps +
+                                    s.sigma_vd_mps * s.sigma_vd_mps)
+                        : kNotAvailable),
     NAVGW_FIELD("ROLL", roll_rad, 1.0),
     NAVGW_FIELD("PITCH", pitch_rad, 1.0),
     NAVGW_FIELD("HEADING", heading_rad, 1.0),
-    NAVGW_FIELD("ROLL_ACCURACY", sigma_roll_rad, 1.0),
-    NAVGW_FIELD("PITCH_ACCURACY", sigma_pitch_rad, 1.0),
-    NAVGW_FIELD("HEADING_ACCURACY", sigma_heading_rad, 1.0),
+    NAVGW_ACCURACY("ROLL_ACCURACY", sigma_roll_rad, kAttitudeValid),
+    NAVGW_ACCURACY("PITCH_ACCURACY", sigma_pitch_rad, kAttitudeValid),
+    NAVGW_ACCURACY("HEADING_ACCURACY", sigma_heading_rad, kHeadingValid),
     NAVGW_FIELD("RATE_X", rate_x_radps, 1.0),
     NAVGW_FIELD("RATE_Y", rate_y_radps, 1.0),
     NAVGW_FIELD("RATE_Z", rate_z_radps, 1.0),
@@ -183,12 +197,21 @@ const std::array kQuantities{
     NAVGW_PUBLISHED("REJECTED_LENGTH", static_cast<double>(d.rejected_length % 256)),
     NAVGW_PUBLISHED("REJECTED_RANGE", static_cast<double>(d.rejected_range % 256)),
     NAVGW_PUBLISHED("TX_DROPPED", static_cast<double>(d.tx_dropped % 256)),
+    NAVGW_COUNT("TIME_GAPS", time_faults.gaps, 4096),
+    NAVGW_COUNT("TIME_BACKWARDS", time_faults.out_of_order, 4096),
+    NAVGW_PUBLISHED("CLOCK_STEPS", static_cast<double>(d.clock_steps % 256)),
+    OutputQuantity{"TIME_DISCONTINUITY",
+                   [](const Solution& s, const OutputDiagnostics&, double) -> double {
+                     return s.time_discontinuity ? 1.0 : 0.0;
+                   },
+                   [](Solution& s, double v) { s.time_discontinuity = v != 0.0; }},
 };
 #undef NAVGW_FIELD
 #undef NAVGW_BIT
 #undef NAVGW_BYTE
 #undef NAVGW_PUBLISHED
 #undef NAVGW_COUNT
+#undef NAVGW_ACCURACY
 
 }  // namespace
 

@@ -244,5 +244,60 @@ TEST(Pipeline, ConfigurationReferencingAMissingSignalFailsWithTheKey) {
   }
 }
 
+// The one validity rule (fusion/validity.hpp) on the bus: with no sensor input at all nothing is valid, and
+// every accuracy is sent as its "not available" value (all ones), never 0.
+TEST(PipelineValidity, WithoutInputNothingIsValidAndAccuraciesAreNotAvailable) {
+  Drive d;
+  d.pipeline.advance(d.t_ns, d.sink);
+  d.pipeline.advance(d.t_ns + 2'000'000'000, d.sink);
+  const can::DbcParseResult r = can::load_dbc(std::string(NAVGW_SOURCE_DIR) + "/dbc/nav_output.dbc");
+  ASSERT_TRUE(r.ok());
+  const can::Codec codec(r.database);
+  std::map<std::string, can::SignalValue> last;
+  for (const auto& [t, f] : d.out) {
+    const can::MessageCodec* mc = codec.find(f);
+    ASSERT_NE(mc, nullptr);
+    std::vector<can::SignalValue> values(mc->signal_count());
+    mc->decode(f, values);
+    for (std::size_t i = 0; i < values.size(); ++i)
+      last[mc->message().name() + "." + mc->message().signals()[i].name] = values[i];
+  }
+  ASSERT_FALSE(last.empty());
+  for (const char* bit :
+       {"NAV_STATUS.POSITION_VALID", "NAV_STATUS.ALTITUDE_VALID", "NAV_STATUS.HEADING_VALID",
+        "NAV_STATUS.VELOCITY_VALID", "NAV_STATUS.ATTITUDE_VALID"}) {
+    ASSERT_TRUE(last.count(bit)) << bit;
+    EXPECT_EQ(last[bit].raw, 0) << bit;
+  }
+  for (const char* sigma :
+       {"NAV_LATITUDE.NORTH_ACCURACY", "NAV_LONGITUDE.EAST_ACCURACY", "NAV_ALTITUDE.ALTITUDE_ACCURACY",
+        "NAV_ATTITUDE_ACCURACY.HEADING_ACCURACY", "NAV_VELOCITY_ACCURACY.VELOCITY_N_ACCURACY"}) {
+    ASSERT_TRUE(last.count(sigma)) << sigma;
+    EXPECT_EQ(last[sigma].raw, 0xFFFF) << sigma;
+  }
+}
+
+// The time rule on the bus: the IMU and wheels go silent for 2 s while driving; the first sample after is
+// a gap (not integrated), the solution is held through it with its accuracy grown, and the status says so.
+TEST(PipelineTimeGap, ASilentSecondIsAGapTheSolutionIsHeldThroughAndTheStatusSays) {
+  Drive d;
+  for (int i = 0; i < 500; ++i)
+    d.cycle(36.0, 0.0, i);
+  const Solution before = d.pipeline.solution();
+  EXPECT_EQ(before.time_faults.gaps, 0U);
+  d.t_ns += 2'000'000'000;
+  for (int i = 0; i < 5; ++i)
+    d.cycle(36.0, 0.0, i);
+  const Solution after = d.pipeline.solution();
+  EXPECT_GE(after.time_faults.gaps, 2U);  // the IMU's and the wheels' steps
+  EXPECT_EQ(after.time_faults.bridged, 1U);
+  EXPECT_TRUE(after.time_discontinuity);
+  // 10 m/s for 2 s not integrated: the position moved by the 5 cycles after it only (and the 10 ms before)
+  const double moved_m = std::abs(after.distance_m - before.distance_m);
+  EXPECT_LT(moved_m, 1.0);
+  // ... and its accuracy covers the 20 m the vehicle may have gone: (|v| T + a T^2 / 2) / 3 = 9.3 m
+  EXPECT_GT(std::hypot(after.sigma_north_m, after.sigma_east_m), 9.0);
+}
+
 }  // namespace
 }  // namespace navgw::gw

@@ -25,6 +25,22 @@ inline std::size_t replace_all(std::string& text, const std::string& from, const
   return n;
 }
 
+// vehicle_sensors.toml with the simulator's GNSS receiver (dbc/vehicle_sensors.dbc) mapped as an input.
+inline void add_simulated_gnss(std::string& vehicle_sensors_text) {
+  replace_all(vehicle_sensors_text, "[output]", R"([inputs.gnss]
+bus = "vehicle"
+latitude = "GNSS_POSITION.GNSS_LATITUDE"
+longitude = "GNSS_POSITION.GNSS_LONGITUDE"
+altitude = "GNSS_ALTITUDE.GNSS_ALTITUDE"
+vel_n = "GNSS_VELOCITY.GNSS_VEL_N"
+vel_e = "GNSS_VELOCITY.GNSS_VEL_E"
+vel_d = "GNSS_VELOCITY.GNSS_VEL_D"
+fix = "GNSS_ALTITUDE.GNSS_FIX_TYPE"
+min_fix = 3
+
+[output])");
+}
+
 // Writes `text` as NAVGW_TEST_OUTPUT_DIR/file_name and returns that path.
 inline std::string write_test_config(const std::string& text, const std::string& file_name) {
   std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);

@@ -208,6 +208,28 @@ void Ekf::propagate_pending() noexcept {
   condition_covariance();
 }
 
+void Ekf::bridge_gap(double t_s, double gap_s) noexcept {
+  if (!initialized_ || !(gap_s > 0.0)) return;
+  propagate_pending();  // the increments before the gap
+  const GapGrowth growth = gap_growth(gap_s, x_.nav.v_eb_n_mps.norm());
+  const auto sq = [](double x) { return x * x; };
+  P_.diagonal().segment<2>(kPos).array() += sq(growth.position_m);
+  P_(kPos + 2, kPos + 2) += sq(kGapTiltRad * growth.position_m);
+  P_.diagonal().segment<3>(kVel).array() += sq(growth.velocity_mps);
+  P_.diagonal().segment<2>(kAtt).array() += sq(growth.level_rad);
+  P_(kAtt + 2, kAtt + 2) += sq(growth.heading_rad);
+  // The sensor errors move on by their own process noise (random walks and Gauss-Markov drivers).
+  P_.diagonal().tail<ekf::kStateCount - kGyroBias>() +=
+      process_noise_psd(config_.process).tail<ekf::kStateCount - kGyroBias>() * gap_s;
+  if (t_s > x_.nav.t_s) {
+    x_.nav.t_s = t_s;
+    imu_t_s_ = t_s;
+  }
+  ins_stale_ = true;
+  gyro_noise_corr_.setZero();  // the gyro noise of the last output before the gap is not the next one's
+  condition_covariance();
+}
+
 void Ekf::add_clipping_noise(const ImuIncrement& imu) noexcept {
   const EkfImuRange& range = config_.imu_range;
   const double dt = imu.dt_s;

@@ -28,6 +28,7 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   EkfVector sigma;
   sigma.segment<3>(kPos).setConstant(s.position_m);
   if (initial.sigma_height_m > 0.0) sigma(kPos + 2) = initial.sigma_height_m;
+  if (initial.sigma_horizontal_m > 0.0) sigma.segment<2>(kPos).setConstant(initial.sigma_horizontal_m);
   sigma.segment<3>(kVel).setConstant(s.velocity_mps);
   // dpsi is resolved in NED: its north and east components tilt the body, the down component is heading.
   sigma.segment<3>(kAtt) = Vec3(initial.sigma_level_rad, initial.sigma_level_rad, initial.sigma_heading_rad);

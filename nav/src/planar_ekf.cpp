@@ -2,6 +2,7 @@
 // measurement models and gated updates.
 #include "navgw/nav/planar_ekf.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "navgw/nav/earth.hpp"
@@ -167,11 +168,28 @@ void PlanarEkf::predict(double t_s) noexcept {
   P_(kEast, kNorth) += qv * c * s;
   const double qw = q.yaw_rate_noise_radps_per_rts * (1.0 + x_.yaw_rate_scale_error);
   P_(kHeading, kHeading) += qw * qw * dt;
+  add_sensor_error_noise(dt);
+  kalman::condition<kStateCount>(P_, config_.sigma_floor, config_.sigma_ceiling, non_positive_variance_,
+                                 ceiling_hit_);
+}
+
+void PlanarEkf::add_sensor_error_noise(double dt) noexcept {
+  const PlanarEkfProcessNoise& q = config_.process;
   P_(kYawRateBias, kYawRateBias) += q.yaw_rate_bias_rw_radps_per_rts * q.yaw_rate_bias_rw_radps_per_rts * dt;
   P_(kOdoScale, kOdoScale) += q.odo_scale_rw_per_rts * q.odo_scale_rw_per_rts * dt;
   P_(kYawRateScale, kYawRateScale) += q.yaw_rate_scale_rw_per_rts * q.yaw_rate_scale_rw_per_rts * dt;
   P_(kDiffOdometry, kDiffOdometry) +=
       q.diff_odometry_rw_radpm_per_rts * q.diff_odometry_rw_radpm_per_rts * dt;
+}
+
+void PlanarEkf::bridge_gap(double t_s, double gap_s) noexcept {
+  if (!initialized_ || !(gap_s > 0.0)) return;
+  const GapGrowth growth = gap_growth(gap_s, (1.0 + x_.odo_scale_error) * u_.speed_mps);
+  P_(kNorth, kNorth) += growth.position_m * growth.position_m;
+  P_(kEast, kEast) += growth.position_m * growth.position_m;
+  P_(kHeading, kHeading) += growth.heading_rad * growth.heading_rad;
+  add_sensor_error_noise(gap_s);
+  x_.t_s = std::max(x_.t_s, t_s);
   kalman::condition<kStateCount>(P_, config_.sigma_floor, config_.sigma_ceiling, non_positive_variance_,
                                  ceiling_hit_);
 }

@@ -8,6 +8,7 @@
 
 #include "navgw/nav/ins.hpp"
 #include "navgw/nav/rotation.hpp"
+#include "navgw/nav/sample_interval.hpp"
 #include "navgw/tools/input_error.hpp"
 #include "navgw/tools/trajectory_io.hpp"
 
@@ -47,6 +48,10 @@ std::optional<double> parse_number(std::string_view field) noexcept {
   return value;
 }
 
+// Far beyond any IMU's range (57,000 deg/s, 1,000 g): a sample above is not a measurement.
+constexpr double kMaxRateRadps = 1e3;
+constexpr double kMaxSpecificForceMps2 = 1e4;
+
 gw::TrajectoryPoint to_point(const nav::NavState& s) {
   const nav::Euler e = nav::euler_from_dcm(s.C_b_n);
   return {s.t_s,
@@ -68,8 +73,27 @@ InsRunSummary run(ImuCsvReader& reader, std::string_view imu_name, const nav::Na
   TrajectoryCsvWriter writer(nav_out);
   InsRunSummary summary;
   double t_prev_s = init.t_s;
+  // The time rule of every navigator (nav/sample_interval.hpp): an unaided mechanization cannot bridge a
+  // gap, so a step longer than the bound ends the run with an error rather than integrating it.
+  nav::SampleInterval interval;
+  (void)interval.next(init.t_s);
   nav::ImuSample sample;
   while (reader.next(sample)) {
+    const double bound_s = interval.bound_s();
+    if (interval.next(sample.t_s) == nav::IntervalKind::kGap) {
+      throw InputError(
+          fmt::format("{}:{}: a time gap of {} s after t = {} (longer than {} s, {} cycles of the "
+                      "IMU's {} s): the unaided mechanization cannot bridge it",
+                      imu_name, reader.line(), interval.dt_s(), t_prev_s, bound_s,
+                      nav::SampleIntervalConfig{}.gap_cycles, interval.cycle_s()));
+    }
+    if (sample.omega_ib_b_radps.cwiseAbs().maxCoeff() > kMaxRateRadps ||
+        sample.f_ib_b_mps2.cwiseAbs().maxCoeff() > kMaxSpecificForceMps2) {
+      throw InputError(
+          fmt::format("{}:{}: a rate above {} rad/s or a specific force above {} m/s^2 is outside "
+                      "any IMU's range",
+                      imu_name, reader.line(), kMaxRateRadps, kMaxSpecificForceMps2));
+    }
     // The reader guarantees increasing times and finite values; rate x interval can still overflow.
     const nav::StepStatus status = ins.step(nav::to_increment(sample, t_prev_s));
     if (status != nav::StepStatus::kOk) {

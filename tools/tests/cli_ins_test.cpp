@@ -163,6 +163,39 @@ TEST(InsCli, RunsTheMechanizationAndWritesOneRowPerSample) {
   }
 }
 
+// The time rule (nav/sample_interval.hpp) and the IMU's range: a 100 Hz stationary IMU whose next sample
+// comes an hour later, or carries 1e308, ends the run with the line named and writes no NaN row.
+TEST(InsCli, ATimeGapOrAnImpossibleSampleEndsTheRunWithTheLine) {
+  const nav::Geodetic pos{45 * kDegToRad, 10 * kDegToRad, 100.0};
+  std::string imu = "t,wx,wy,wz,fx,fy,fz\n";
+  for (int i = 1; i <= 100; ++i)
+    imu += imu_row({100.0 + i * 0.01, nav::omega_ie_n(pos.lat_rad), -nav::gravity_n(pos)});
+  const auto run = [&](const std::string& last_row, std::string& rows) {
+    std::istringstream in(imu + last_row);
+    std::ostringstream out;
+    const std::string error = error_of([&] {
+      (void)run_offline_ins(in, "IMU.csv", parse_ins_init("100,45,10,100,0,0,0,0,0,0"),
+                            InsMechanization::kPrecisionNed, out);
+    });
+    rows = out.str();
+    return error;
+  };
+  std::string rows;
+  for (const double gap_s : {0.5, 30.0, 3600.0, 86400.0}) {
+    const std::string error =
+        run(imu_row({101.0 + gap_s, nav::omega_ie_n(pos.lat_rad), -nav::gravity_n(pos)}), rows);
+    EXPECT_EQ(error.rfind("IMU.csv:102: a time gap of ", 0), 0U) << error;
+    EXPECT_NE(error.find("cannot bridge it"), std::string::npos) << error;
+    EXPECT_EQ(rows.find("nan"), std::string::npos);
+  }
+  EXPECT_EQ(run("101.01,1e308,0,0,0,0,-9.8\n", rows),
+            "IMU.csv:102: a rate above 1000 rad/s or a specific force above 10000 m/s^2 is outside any IMU's "
+            "range");
+  EXPECT_EQ(rows.find("nan"), std::string::npos);
+  // A sample one cycle on is integrated as before.
+  EXPECT_EQ(run(imu_row({101.01, nav::omega_ie_n(pos.lat_rad), -nav::gravity_n(pos)}), rows), "");
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // End to end: the real `navgw` binary on the ideal IMU of Groves profile 1 (car, two 90 deg turns).
 

@@ -25,18 +25,7 @@ std::string ins_config(const std::string& file_name) {
   std::string text = test::shipped_config_text("vehicle_sensors.toml");
   EXPECT_EQ(test::replace_all(text, "mode = \"auto\"", "mode = \"ins\""), 1U);
   test::replace_all(text, "../../dbc/", std::string(NAVGW_SOURCE_DIR) + "/dbc/");
-  test::replace_all(text, "[output]", R"([inputs.gnss]
-bus = "vehicle"
-latitude = "GNSS_POSITION.GNSS_LATITUDE"
-longitude = "GNSS_POSITION.GNSS_LONGITUDE"
-altitude = "GNSS_ALTITUDE.GNSS_ALTITUDE"
-vel_n = "GNSS_VELOCITY.GNSS_VEL_N"
-vel_e = "GNSS_VELOCITY.GNSS_VEL_E"
-vel_d = "GNSS_VELOCITY.GNSS_VEL_D"
-fix = "GNSS_ALTITUDE.GNSS_FIX_TYPE"
-min_fix = 3
-
-[output])");
+  test::add_simulated_gnss(text);
   return test::write_test_config(text, file_name);
 }
 

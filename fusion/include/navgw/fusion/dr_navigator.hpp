@@ -39,7 +39,6 @@ struct DrNavigatorConfig {
   double gyro_bias_sigma_radps = 1.7e-3;    // 0.1 deg/s before any calibration
   double gyro_arw_radps_per_rthz = 1.0e-3;  // yaw-rate noise density (ESC class)
   double odometer_scale_sigma = 0.01;       // 1 % tyre radius uncertainty
-  double max_position_sigma_m = 50.0;       // position invalid beyond this
   double standstill_min_s = 1.0;            // rest needed before a bias estimate is taken
 };
 
@@ -56,7 +55,12 @@ class DeadReckoningNavigator final : public Navigator {
   void continue_from(double t_s, const Solution& s);
 
  private:
-  friend class VehicleInputs;  // dispatch() hands the samples to on()
+  friend class VehicleInputs;  // dispatch() hands the samples to on() and gaps to bridge()
+  // The samples dead reckoning integrates: the rate source's, or the wheels' without one.
+  [[nodiscard]] std::uint8_t propagation_sensor() const noexcept;
+  // A gap of gap_s in them, ending at t_s: restarts at t_s from the solution before it, its accuracies
+  // grown through the gap (grow_through_gap), the distance carried on. True when there was a solution.
+  bool bridge(double t_s, double gap_s);
   void on(const nav::ImuSample& sample);
   void on(const EscSample& sample);
   void on(const WheelSample& sample);
@@ -105,6 +109,7 @@ class DeadReckoningNavigator final : public Navigator {
   double cross_track_sigma_m_ = 0.0;       // sum |ds| sigma_psi
   double distance_abs_m_ = 0.0;
   double last_distance_m_ = 0.0;
+  double distance_before_m_ = 0.0;  // travelled before the latest bridged gap
 };
 
 }  // namespace navgw::gw

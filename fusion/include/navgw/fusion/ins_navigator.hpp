@@ -55,7 +55,16 @@ class InsNavigator final : public Navigator {
   [[nodiscard]] const nav::Ekf& ekf() const noexcept { return ekf_; }
 
  private:
-  friend class VehicleInputs;  // dispatch() hands the samples to on()
+  friend class VehicleInputs;  // dispatch() hands the samples to on() and gaps to bridge()
+  [[nodiscard]] static constexpr std::uint8_t propagation_sensor() noexcept { return kSensorImu; }
+  // A gap of gap_s in the IMU's samples, ending at t_s. A short one (heading growth up to
+  // kMaxCarriedHeadingRad) the filter holds its state through (nav::Ekf::bridge_gap) up to one IMU cycle
+  // before t_s, and the sample at t_s integrates that cycle. After a longer one the vehicle may have turned
+  // further than the linearised error model carries: the filter starts again (at the next standstill, or
+  // in motion from a GNSS course) from the held position with its accuracy grown through the gap, the
+  // sensor-error estimates kept; dead reckoning covers meanwhile (FallbackNavigator). True when the filter
+  // was running.
+  bool bridge(double t_s, double gap_s);
   void on(const nav::ImuSample& sample);
   void on(const EscSample& sample);
   void on(const WheelSample& sample);
@@ -65,8 +74,9 @@ class InsNavigator final : public Navigator {
 
   void initialize(double t_s, const nav::StationaryStatus& rest);
   void initialize_in_motion(double t_s);
-  // The start common to both: height sigma, baro bias, stored calibration.
-  void start_filter(double t_s, nav::EkfInitialState& init);
+  // The start common to both: height sigma, baro bias, stored calibration (after a gap: the held one's,
+  // and with held_position the held position's accuracy).
+  void start_filter(double t_s, nav::EkfInitialState& init, bool held_position);
 
   InsNavigatorConfig config_;
   nav::Ekf ekf_;
@@ -84,6 +94,16 @@ class InsNavigator final : public Navigator {
   std::optional<double> baro_height_m_;
   std::optional<double> mag_heading_rad_;
   double start_t_s_ = 0.0;
+  // What a restart after a gap starts from (bridge()).
+  struct Restart {
+    nav::Geodetic position;
+    double sigma_horizontal_m = 0.0;
+    double sigma_height_m = 0.0;
+    double heading_rad = 0.0;
+    double sigma_heading_rad = 0.0;
+    nav::EkfState calibration;  // the bias, scale and mounting estimates
+  };
+  std::optional<Restart> restart_;
 };
 
 }  // namespace navgw::gw

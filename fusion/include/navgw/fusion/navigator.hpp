@@ -17,9 +17,11 @@
 #include "navgw/fusion/calibration.hpp"
 #include "navgw/fusion/measurement.hpp"
 #include "navgw/fusion/solution.hpp"
+#include "navgw/fusion/validity.hpp"
 #include "navgw/nav/dead_reckoning.hpp"
 #include "navgw/nav/kalman.hpp"
 #include "navgw/nav/odometry.hpp"
+#include "navgw/nav/sample_interval.hpp"
 #include "navgw/nav/types.hpp"
 
 namespace navgw::gw {
@@ -51,7 +53,9 @@ struct CommonNavigatorConfig {
   bool has_magnetometer = false;
   double declination_rad = 0.0;  // magnetic to true heading
   bool has_baro = false;
-  StoredCalibration calibration;  // the filters' starting calibration (the state file's)
+  StoredCalibration calibration;               // the filters' starting calibration (the state file's)
+  nav::SampleIntervalConfig sample_intervals;  // the time rule: when a step is a gap
+  ValidityLimits validity;                     // the accuracies a valid quantity keeps (validity.hpp)
 
   // The filters take heading updates (and their start) from the magnetometer.
   [[nodiscard]] bool heading_from_magnetometer() const noexcept {
@@ -104,6 +108,22 @@ inline void set_motion(Solution& out, const nav::Vec3& rate_v_radps, const nav::
   out.accel_x_mps2 = f_v_mps2.x();
   out.accel_y_mps2 = f_v_mps2.y();
   out.accel_z_mps2 = f_v_mps2.z();
+}
+
+// A solution held through a gap of gap_s seconds without measurements (nav::gap_growth, whose growths
+// add in quadrature to its 1-sigma accuracies): what a navigator hands on when it restarts from it.
+inline void grow_through_gap(Solution& s, double gap_s) noexcept {
+  const nav::GapGrowth g = nav::gap_growth(gap_s, s.speed_mps);
+  const auto grow = [](double& sigma, double by) { sigma = std::hypot(sigma, by); };
+  grow(s.sigma_north_m, g.position_m);
+  grow(s.sigma_east_m, g.position_m);
+  grow(s.sigma_down_m, nav::kGapTiltRad * g.position_m);
+  grow(s.sigma_vn_mps, g.velocity_mps);
+  grow(s.sigma_ve_mps, g.velocity_mps);
+  grow(s.sigma_vd_mps, g.velocity_mps);
+  grow(s.sigma_roll_rad, g.level_rad);
+  grow(s.sigma_pitch_rad, g.level_rad);
+  grow(s.sigma_heading_rad, g.heading_rad);
 }
 
 // A heading in [0, 2 pi), as the output publishes it.

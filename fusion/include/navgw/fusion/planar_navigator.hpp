@@ -36,7 +36,14 @@ class PlanarNavigator final : public Navigator {
   [[nodiscard]] const nav::PlanarEkf& ekf() const noexcept { return ekf_; }
 
  private:
-  friend class VehicleInputs;        // dispatch() hands the samples to on()
+  friend class VehicleInputs;  // dispatch() hands the samples to on() and gaps to bridge()
+  [[nodiscard]] static constexpr std::uint8_t propagation_sensor() noexcept { return kSensorEsc; }
+  // A gap of gap_s in the ESC's samples, ending at t_s: the filter holds its state through it
+  // (nav::PlanarEkf::bridge_gap). True when the filter was running.
+  bool bridge(double t_s, double gap_s);
+  // The prediction to t_s on the held yaw rate, as long as that is current (within the ESC's gap bound);
+  // past it the filter waits for the ESC, whose return bridges the gap.
+  void predict_to(double t_s);
   void on(const nav::ImuSample&) {}  // the planar filter runs on the ESC's yaw rate
   void on(const EscSample& sample);
   void on(const WheelSample& sample);
@@ -50,6 +57,7 @@ class PlanarNavigator final : public Navigator {
   nav::PlanarEkf ekf_;
   VehicleInputs inputs_;
   double yaw_rate_radps_ = 0.0;  // latest raw ESC yaw rate
+  double yaw_rate_t_s_ = 0.0;    // ... its time
   bool have_yaw_rate_ = false;
   std::optional<double> accel_x_mps2_, accel_y_mps2_;
   bool stationary_ = false;

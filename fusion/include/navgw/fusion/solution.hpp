@@ -77,6 +77,15 @@ enum EventBit : std::uint8_t {
   kGnssRejected = 1U << 7,
 };
 
+// The time rule's counts (nav/sample_interval.hpp; NAV_EVENTS).
+struct TimeFaults {
+  std::uint32_t gaps = 0;          // sensor steps longer than their bound: not integrated
+  std::uint32_t out_of_order = 0;  // samples at or before their sensor's previous time: dropped
+  std::uint32_t bridged = 0;       // gaps the solution was held through, its uncertainty grown
+  double bridged_at_s = -1e9;      // navigator time of the latest
+  double last_gap_s = 0.0;         // ... and its length (with the time of dropped samples)
+};
+
 struct Solution {
   // The time the solution is for: seconds of the absolute sensor time base (kernel receive clock or log
   // time). Its publisher, the pipeline, sets it; navigators, whose time base is the pipeline's relative
@@ -120,6 +129,10 @@ struct Solution {
   std::uint32_t filter_resets = 0;
   std::uint32_t gnss_rejects = 0, odo_rejects = 0, baro_rejects = 0, mag_rejects = 0;
   bool imu_clipped = false;
+
+  TimeFaults time_faults;
+  // The solution was held through a gap within the last 3 s (kUsedHoldS; NAV_EVENTS TIME_DISCONTINUITY).
+  bool time_discontinuity = false;
 };
 
 }  // namespace navgw::gw

@@ -4,6 +4,9 @@
 // and event bits of the status frame, and the filters' mode decision.
 #pragma once
 
+#include <array>
+#include <bit>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <type_traits>
@@ -14,28 +17,62 @@
 #include "navgw/fusion/solution.hpp"
 #include "navgw/nav/kalman.hpp"
 #include "navgw/nav/odometry.hpp"
+#include "navgw/nav/sample_interval.hpp"
 
 namespace navgw::gw {
 
 class VehicleInputs {
  public:
-  explicit VehicleInputs(const nav::OdometryConfig& odometry) : config_(odometry), odometer_(odometry) {}
+  explicit VehicleInputs(const nav::OdometryConfig& odometry, const nav::SampleIntervalConfig& intervals = {})
+      : config_(odometry), odometer_(odometry) {
+    intervals_.fill(nav::SampleInterval(intervals));
+  }
 
-  // A navigator's update(): the gear, the steering angle and the timeouts are taken here, every other
-  // measurement goes to navigator.on(sample).
+  // A navigator's update(), with the time rule of nav/sample_interval.hpp for every sensor: a sample not
+  // after its sensor's previous one is dropped and counted; a gap in the wheel samples restarts the
+  // odometer (no distance across it); a gap in the samples the navigator integrates (its
+  // propagation_sensor()) is bridged by navigator.bridge(t_s, gap_s) before the sample is taken, and when
+  // that held a solution through it, the discontinuity is flagged. The gear, the steering angle and the
+  // timeouts are taken here, every other measurement goes to navigator.on(sample).
   template <class NavigatorT>
   void dispatch(const Measurement& measurement, NavigatorT& navigator) {
     std::visit(
         [&](const auto& sample) {
           using T = std::decay_t<decltype(sample)>;
-          if constexpr (std::is_same_v<T, GearSample> || std::is_same_v<T, SteeringSample> ||
-                        std::is_same_v<T, SensorTimeouts>) {
+          if constexpr (std::is_same_v<T, SensorTimeouts>) {
             on(sample);
           } else {
-            navigator.on(sample);
+            const std::uint8_t sensor = sensor_of<T>();
+            const nav::IntervalKind kind = interval(sensor).next(sample.t_s);
+            if (kind == nav::IntervalKind::kNotIncreasing) {
+              ++time_faults_.out_of_order;
+              return;
+            }
+            if (kind == nav::IntervalKind::kGap) {
+              ++time_faults_.gaps;
+              if (sensor == kSensorWheels) odometer_.reset();
+              if (sensor == navigator.propagation_sensor() &&
+                  navigator.bridge(sample.t_s, interval(sensor).dt_s())) {
+                ++time_faults_.bridged;
+                time_faults_.bridged_at_s = sample.t_s;
+                time_faults_.last_gap_s = interval(sensor).dt_s();
+              }
+            }
+            if constexpr (std::is_same_v<T, GearSample> || std::is_same_v<T, SteeringSample>) {
+              on(sample);
+            } else {
+              navigator.on(sample);
+            }
           }
         },
         measurement);
+  }
+  // The learned cycle of a sensor's samples (SensorBit; 0 until learned), and the time rule's bound.
+  [[nodiscard]] double cycle_s(std::uint8_t sensor) const noexcept {
+    return intervals_[sensor_index(sensor)].cycle_s();
+  }
+  [[nodiscard]] double gap_bound_s(std::uint8_t sensor) const noexcept {
+    return intervals_[sensor_index(sensor)].bound_s();
   }
 
   void on(const GearSample& s) noexcept {
@@ -76,7 +113,7 @@ class VehicleInputs {
   void note_gnss(double t_s, const GnssOutcome& outcome) noexcept;
   [[nodiscard]] std::uint8_t timed_out() const noexcept { return timed_out_; }
 
-  // The status part of a solution: the timed-out, event and used bits.
+  // The status part of a solution: the timed-out, event and used bits, the time faults.
   void fill_status(double t_s, Solution& out) const noexcept;
   // A filter's speed and distance: the odometer's, scaled by its estimated scale error (the wheel speed is
   // multiplied by 1 + odo_scale_error).
@@ -89,6 +126,22 @@ class VehicleInputs {
 
  private:
   static constexpr double kWheelsAtRestS = 1.0;  // wheels silent this long before a standstill is declared
+
+  template <class T>
+  static constexpr std::uint8_t sensor_of() noexcept {
+    if constexpr (std::is_same_v<T, nav::ImuSample>) return kSensorImu;
+    if constexpr (std::is_same_v<T, EscSample>) return kSensorEsc;
+    if constexpr (std::is_same_v<T, WheelSample>) return kSensorWheels;
+    if constexpr (std::is_same_v<T, BaroSample>) return kSensorBaro;
+    if constexpr (std::is_same_v<T, MagSample>) return kSensorMag;
+    if constexpr (std::is_same_v<T, GnssSample>) return kSensorGnss;
+    if constexpr (std::is_same_v<T, GearSample>) return kSensorGear;
+    if constexpr (std::is_same_v<T, SteeringSample>) return kSensorSteering;
+  }
+  static std::size_t sensor_index(std::uint8_t sensor) noexcept {
+    return static_cast<std::size_t>(std::countr_zero(static_cast<unsigned>(sensor)));
+  }
+  nav::SampleInterval& interval(std::uint8_t sensor) noexcept { return intervals_[sensor_index(sensor)]; }
 
   nav::OdometryConfig config_;
   nav::WheelOdometer odometer_;
@@ -103,6 +156,8 @@ class VehicleInputs {
   SensorUse used_;
   std::uint8_t timed_out_ = 0;
   std::uint8_t events_ = 0;
+  std::array<nav::SampleInterval, 8> intervals_;  // per SensorBit position
+  TimeFaults time_faults_;
 };
 
 }  // namespace navgw::gw

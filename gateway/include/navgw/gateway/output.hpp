@@ -61,6 +61,9 @@ class OutputScheduler {
   struct Field {
     std::size_t signal = 0;
     Getter get = nullptr;
+    // The physical value of the signal's VAL_ "not_available" raw value, sent for a quantity that is not
+    // available (a non-finite getter value); without that label such a value withholds the frame.
+    std::optional<double> not_available;
   };
   struct Scheduled {
     const can::MessageCodec* codec = nullptr;

@@ -19,6 +19,8 @@ struct OutputDiagnostics {
   std::uint64_t rejected_length = 0;
   std::uint64_t rejected_range = 0;
   std::uint64_t tx_dropped = 0;
+  std::uint64_t clock_steps = 0;  // wall-clock steps the live receive path detected (NAV_EVENTS)
+  double wall_offset_s = 0.0;     // wall clock minus the sensor time base (receive_clock.hpp); 0 in replay
 };
 
 struct OutputQuantity {

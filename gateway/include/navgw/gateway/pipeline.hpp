@@ -92,6 +92,12 @@ class Pipeline {
 
   void set_observer(SolutionObserver observer) { observer_ = std::move(observer); }
   void set_tx_dropped(std::uint64_t dropped) noexcept { diagnostics_.tx_dropped = dropped; }
+  // Live: the wall-clock steps seen and the wall clock's offset from the frames' time base
+  // (receive_clock.hpp), for NAV_EVENTS and SOLUTION_TIME.
+  void set_wall_clock(std::uint64_t steps, double offset_s) noexcept {
+    diagnostics_.clock_steps = steps;
+    diagnostics_.wall_offset_s = offset_s;
+  }
 
   [[nodiscard]] const PipelineCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] std::vector<OutputMessageCount> output_message_counts() const;

@@ -50,6 +50,7 @@
 #include "navgw/nav/ins.hpp"
 #include "navgw/nav/kalman.hpp"
 #include "navgw/nav/rotation.hpp"
+#include "navgw/nav/sample_interval.hpp"
 #include "navgw/nav/types.hpp"
 
 namespace navgw::nav {
@@ -353,6 +354,9 @@ struct EkfInitialState {
   // > 0: the 1-sigma of the initial height, overriding EkfInitialSigma::position_m for the down axis (a
   // height from a GNSS fix has the fix's vertical accuracy, not its horizontal one).
   double sigma_height_m = 0.0;
+  // > 0: the 1-sigma of the initial north and east position, overriding EkfInitialSigma::position_m (a
+  // restart from a held solution keeps its accuracy).
+  double sigma_horizontal_m = 0.0;
   // baro_bias_m was set as a baro height minus nav.pos.h_m (a "reference" calibration at the initial
   // height). Its error is then the height's error plus the noise of that baro reading, not independent of
   // it, and initialize() starts P with that correlation (see Ekf::initialize).
@@ -369,6 +373,13 @@ class Ekf {
   // Propagates the state over one raw IMU increment (the filter removes its bias estimates), and the
   // covariance once covariance_interval_s has accumulated.
   StepStatus predict(const ImuIncrement& imu) noexcept;
+
+  // A gap of gap_s in the IMU's samples (sample_interval.hpp) ending at t_s: nothing is integrated over
+  // it. The state is held and moves to t_s (if later than its time), the covariance takes the gap's growth
+  // (gap_growth() at the held speed: position, velocity and attitude; the vertical by kGapTiltRad of the
+  // horizontal; the sensor errors by their process noise over gap_s), and the mechanization restarts from
+  // the held state. Before initialize(): nothing.
+  void bridge_gap(double t_s, double gap_s) noexcept;
 
   // Measurement epochs at the current state time (the caller fuses measurements in time order, each
   // after the IMU increment that covers its time).

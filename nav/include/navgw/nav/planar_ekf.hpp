@@ -47,6 +47,7 @@
 
 #include "navgw/nav/imu_grades.hpp"
 #include "navgw/nav/kalman.hpp"
+#include "navgw/nav/sample_interval.hpp"
 #include "navgw/nav/types.hpp"
 
 namespace navgw::nav {
@@ -195,6 +196,10 @@ class PlanarEkf {
   // Propagates state and covariance to t_s with the held inputs; a time that does not increase is ignored
   // (and flagged). Call it at every measurement time before the update.
   void predict(double t_s) noexcept;
+  // A gap of gap_s in the inputs (sample_interval.hpp) ending at t_s: nothing is integrated over it; the
+  // state is held and moves to t_s (if later than its time), the position and heading variances take the
+  // gap's growth (gap_growth() at the held speed) and the sensor errors their random walks over gap_s.
+  void bridge_gap(double t_s, double gap_s) noexcept;
 
   // GNSS antenna position, its per-axis horizontal 1 sigma, and its age at the current time.
   UpdateResult update_gnss_position(const Geodetic& antenna, double sigma_m, double delay_s) noexcept;
@@ -221,6 +226,8 @@ class PlanarEkf {
   UpdateResult fuse(PlanarSensor sensor, const kalman::Vector<M>& innovation,
                     const Eigen::Matrix<double, M, planar_ekf::kStateCount>& H,
                     const kalman::Vector<M>& variance, int reset_first) noexcept;
+  // The random walks of the sensor-error states over dt.
+  void add_sensor_error_noise(double dt) noexcept;
 
   PlanarEkfConfig config_;
   PlanarEkfState x_;

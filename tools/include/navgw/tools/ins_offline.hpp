@@ -7,7 +7,10 @@
 //   IMU.csv  a header row naming the columns t,wx,wy,wz,fx,fy,fz (any order; further columns are ignored),
 //            then one row per sample: t in seconds, the body-frame angular rate of the body w.r.t.
 //            inertial space (rad/s) and specific force (m/s^2), each the mean over the interval that ends at
-//            t. The first interval starts at the --init time T; times must increase strictly. Fields are
+//            t. The first interval starts at the --init time T; times must increase strictly, by no more
+//            than the time rule's bound (nav/sample_interval.hpp: 10 of the IMU's cycles, within
+//            0.1..1 s; 1 s before the cycle is learned), and the samples must be within any IMU's range
+//            (|rate| <= 1000 rad/s, |specific force| <= 10,000 m/s^2). Fields are
 //            decimal numbers (spaces around them allowed); line ends LF or CRLF; blank lines are skipped.
 //   --init   the state at time T: geodetic WGS84 latitude/longitude in degrees, ellipsoidal height (m),
 //            NED velocity (m/s), roll, pitch and yaw (heading, clockwise from north) in degrees.
@@ -18,7 +21,8 @@
 //   eci-first-order  the first-order ECI mechanization of the course (nav::FirstOrderEciIns)
 //
 // Bad input (unreadable file, missing column, wrong field count, a field that is not a finite number,
-// time not increasing, a bad --init) throws InputError with "file:line: message".
+// time not increasing, a time gap, a sample outside any IMU's range, a bad --init) throws InputError with
+// "file:line: message".
 #pragma once
 
 #include <array>

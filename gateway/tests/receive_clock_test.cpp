@@ -1,0 +1,47 @@
+#include "navgw/gateway/receive_clock.hpp"
+
+#include <gtest/gtest.h>
+
+namespace navgw::gw {
+namespace {
+
+constexpr std::int64_t kS = 1'000'000'000;
+
+TEST(ReceiveClock, RemovesAWallClockStepFromTheNavigationTimeAndCountsIt) {
+  ReceiveClock c;
+  const std::int64_t epoch = 1'700'000'000 * kS;
+  // GIVEN the wall clock and the monotonic clock running together for 10 s
+  for (int i = 0; i <= 10; ++i)
+    EXPECT_FALSE(c.observe(epoch + i * kS, 5 * kS + i * kS));
+  EXPECT_EQ(c.to_navigation(epoch + 10 * kS), epoch + 10 * kS);
+  // WHEN `date -s` sets the wall clock back by an hour
+  EXPECT_TRUE(c.observe(epoch + 11 * kS - 3600 * kS, 16 * kS));
+  // THEN a frame stamped by the stepped clock is on the unstepped time base, the offset says by how much
+  EXPECT_EQ(c.to_navigation(epoch + 11 * kS - 3600 * kS), epoch + 11 * kS);
+  EXPECT_EQ(c.wall_offset_ns(), -3600 * kS);
+  EXPECT_EQ(c.steps(), 1U);
+  EXPECT_EQ(c.last_step_ns(), -3600 * kS);
+  // AND a forward step counts too
+  EXPECT_TRUE(c.observe(epoch + 12 * kS + 120 * kS, 17 * kS));
+  EXPECT_EQ(c.to_navigation(epoch + 12 * kS + 120 * kS), epoch + 12 * kS);
+  EXPECT_EQ(c.steps(), 2U);
+}
+
+TEST(ReceiveClock, FollowsASlewWithoutCallingItAStep) {
+  ReceiveClock c;
+  // NTP slewing at 500 ppm: 0.5 ms per second of the offset, observed every 10 ms.
+  std::int64_t rt = 0;
+  std::int64_t mono = 0;
+  for (int i = 0; i < 100'000; ++i) {
+    EXPECT_FALSE(c.observe(rt, mono));
+    mono += 10'000'000;
+    rt += 10'005'000;
+  }
+  EXPECT_FALSE(c.observe(rt, mono));
+  EXPECT_EQ(c.steps(), 0U);
+  EXPECT_EQ(c.to_navigation(rt), mono);  // the physics stay on monotonic time (here starting at 0)
+  EXPECT_EQ(c.wall_offset_ns(), 500'000'000);
+}
+
+}  // namespace
+}  // namespace navgw::gw
