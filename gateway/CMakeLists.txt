@@ -8,6 +8,7 @@ add_library(navgw_gateway
   src/config.cpp
   src/navigator_factory.cpp
   src/output.cpp
+  src/output_link.cpp
   src/output_quantities.cpp
   src/solution_decoder.cpp
   src/pipeline.cpp
@@ -26,6 +27,7 @@ if(NAVGW_BUILD_TESTS)
   navgw_add_gtest(gateway_tests
     SOURCES
       tests/fake_port_test.cpp
+      tests/output_link_test.cpp
       tests/state_file_test.cpp
       tests/toml_reader_test.cpp
       tests/config_test.cpp

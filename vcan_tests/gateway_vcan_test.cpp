@@ -86,7 +86,8 @@ duration_s = 1
 constexpr double kComparedPerSecond = 60.0;
 
 bool is_output(std::uint32_t id) {
-  return id >= 0x600 && id <= 0x613;  // dbc/nav_output.dbc: 0x600-0x610 and the integrity frames 0x612, 0x613
+  // dbc/nav_output.dbc: 0x600-0x610, the integrity frames 0x612, 0x613 and NAV_EVENTS 0x614
+  return id >= 0x600 && id <= 0x614;
 }
 
 struct Record {
@@ -642,6 +643,70 @@ TEST(GatewayVcan, AFloodOfForeignIdsChangesNothing) {
               jitter_s * 1e3, worst_m, tolerance_m);
   EXPECT_GT(compared, static_cast<std::size_t>(kComparedPerSecond * drive.duration_s));
   EXPECT_LE(worst_m, tolerance_m);
+}
+
+// GIVEN navgw running on vcan0 (no sensor traffic: its output slots run on their timer), WHEN a second
+// process (cansend) sends one frame on navgw's NAV_STATUS id, THEN NAV_EVENTS shows FOREIGN_FRAMES = 1 and
+// FOREIGN_TRANSMITTER = 1 from its next frame on (10 Hz) for 3 s, then 0 with the count kept; before it,
+// navgw's own frames — which the kernel loops back to every other socket of the host, candump included —
+// never counted; and the log names the id and the interface when it appears and when it has gone quiet.
+TEST(GatewayVcan, ASecondTransmitterOnAnOutputIdShowsInNavEventsAndTheLog) {
+  const std::string capture = scratch("capture.log");
+  const std::string run_log = scratch("navgw.log");
+  const std::string foreign = "600#0011223344556677";
+  std::string script = "set -u\n";
+  script += "candump -L vcan0 > '" + capture + "' & dump=$!\n";
+  script +=
+      "'" + kNavgw + "' run --config '" + kConfig + "' --duration 8 > '" + run_log + "' 2>&1 & gateway=$!\n";
+  script += "sleep 3\ncansend vcan0 " + foreign + " || exit 91\n";
+  script += "wait $gateway; rc=$?\nsleep 0.5\nkill $dump\nwait $dump\nexit $rc\n";
+  const std::string file = scratch("foreign.sh");
+  std::ofstream(file) << script;
+  ASSERT_EQ(sh("sh '" + file + "'"), 0) << read_file(run_log);
+  const std::vector<Record> records = read_log(capture);
+
+  // The foreign frame, as the kernel stamped it.
+  const auto sent = std::find_if(records.begin(), records.end(), [](const Record& r) {
+    return r.frame.id == kNavStatus && r.frame.len == 8 && r.frame.data[0] == 0x00 &&
+           r.frame.data[1] == 0x11 && r.frame.data[7] == 0x77;
+  });
+  ASSERT_NE(sent, records.end()) << "the foreign frame is not in the capture";
+  const std::int64_t foreign_ns = sent->t_ns;
+  MessageReader events("NAV_EVENTS");
+  std::size_t before = 0;
+  std::optional<double> flagged_after_s, cleared_after_s;
+  for (const Record& r : records) {
+    if (!events.read(r.frame)) continue;
+    const double frames = events["FOREIGN_FRAMES"];
+    const double flag = events["FOREIGN_TRANSMITTER"];
+    const double since_s = seconds(r.t_ns - foreign_ns);
+    if (since_s < 0) {
+      ++before;
+      EXPECT_EQ(frames, 0.0) << "navgw counted its own frames, " << -since_s << " s before the foreign one";
+      EXPECT_EQ(flag, 0.0);
+      continue;
+    }
+    if (!flagged_after_s && flag == 1.0) flagged_after_s = since_s;
+    // Counted exactly once, from the frame that first shows the flag on.
+    EXPECT_EQ(frames, flagged_after_s ? 1.0 : 0.0) << since_s << " s after the foreign frame";
+    if (flagged_after_s && !cleared_after_s && flag == 0.0) cleared_after_s = since_s;
+  }
+  EXPECT_GT(before, 10U) << "NAV_EVENTS did not run at 10 Hz before the foreign frame";
+  ASSERT_TRUE(flagged_after_s.has_value()) << "FOREIGN_TRANSMITTER never set";
+  ASSERT_TRUE(cleared_after_s.has_value()) << "FOREIGN_TRANSMITTER never cleared";
+  std::printf("FOREIGN_TRANSMITTER set %.1f ms after the foreign frame, cleared after %.3f s\n",
+              *flagged_after_s * 1e3, *cleared_after_s);
+  // One NAV_EVENTS period (100 ms) plus the slot timer's 10 ms, with room for a stall of the guest.
+  EXPECT_LE(*flagged_after_s, 0.5);
+  EXPECT_GE(*cleared_after_s, 3.0);
+  EXPECT_LE(*cleared_after_s, 3.5);
+  const std::string log = read_file(run_log);
+  EXPECT_NE(log.find("vcan0: another transmitter sends on navgw's output id 0x600 (NAV_STATUS)"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("vcan0: the other transmitter on navgw's output ids has gone quiet: 1 frame(s)"),
+            std::string::npos)
+      << log;
 }
 
 // GIVEN a configuration with a misspelt key, THEN navgw run exits with status 2 before touching the bus and

@@ -18,6 +18,7 @@
 #include <numbers>
 #include <vector>
 
+#include "navgw/gateway/output_link.hpp"
 #include "navgw/gateway/pipeline.hpp"
 #include "navgw/gateway/socketcan_port.hpp"
 #include "navgw/gateway/state_file.hpp"
@@ -83,26 +84,49 @@ int run_daemon(Config config, const RunOptions& options) {
     SocketCanOptions o;
     o.interface = pipeline.bus(b).interface;
     o.filters = pipeline.receive_filters(b);
+    // The output bus also receives navgw's own output ids: only another transmitter's frames arrive there
+    // (receive_own stays off), and OutputLink reports them.
+    if (b == pipeline.output_bus() && o.filters) {
+      const std::vector<can::IdFilter> owned = pipeline.owned_ids();
+      o.filters->insert(o.filters->end(), owned.begin(), owned.end());
+    }
     o.fd_frames = pipeline.bus(b).fd;
     o.receive_buffer_bytes = pipeline.bus(b).receive_buffer_bytes;
     ports.push_back(std::make_unique<SocketCanPort>(io, o));
   }
   SocketCanPort& out_port = *ports[pipeline.output_bus()];
-  std::uint64_t tx_not_sent = 0;
-  const Pipeline::OutputSink sink = [&](std::int64_t, const can::Frame& frame) {
-    const SendStatus s = out_port.send(frame);
-    if (s == SendStatus::kError) ++tx_not_sent;
-  };
+  OutputLink link(
+      out_port, pipeline.output_message_counts(),
+      [] {
+        return std::chrono::duration_cast<std::chrono::nanoseconds>(
+                   std::chrono::steady_clock::now().time_since_epoch())
+            .count();
+      },
+      [](const LinkLogLine& line) {
+        if (line.warning) {
+          spdlog::warn("{}", line.text);
+        } else {
+          spdlog::info("{}", line.text);
+        }
+      });
+  const Pipeline::OutputSink sink = [&](std::int64_t, const can::Frame& frame) { link.send(frame); };
   for (std::size_t b = 0; b < ports.size(); ++b) {
     const std::string iface = ports[b]->interface_name();
-    ports[b]->start([&pipeline, &sink, b](const can::TimedFrame& f) { pipeline.on_frame(b, f, sink); },
-                    [iface](const HealthEvent& e) {
-                      if (e.kind == HealthKind::kInterfaceUp || e.kind == HealthKind::kReopened) {
-                        spdlog::info("{}", describe(e, iface));
-                      } else {
-                        spdlog::warn("{}", describe(e, iface));
-                      }
-                    });
+    CanPort::FrameHandler on_frame = [&pipeline, &sink, b](const can::TimedFrame& f) {
+      pipeline.on_frame(b, f, sink);
+    };
+    CanPort::HealthHandler on_health = [iface](const HealthEvent& e) {
+      if (e.kind == HealthKind::kInterfaceUp || e.kind == HealthKind::kReopened) {
+        spdlog::info("{}", describe(e, iface));
+      } else {
+        spdlog::warn("{}", describe(e, iface));
+      }
+    };
+    if (b == pipeline.output_bus()) {
+      link.start(std::move(on_frame), std::move(on_health));
+    } else {
+      ports[b]->start(std::move(on_frame), std::move(on_health));
+    }
   }
 
   // Set by stop(). A timer that expired before stop() cancelled it still runs its handler with success:
@@ -118,10 +142,8 @@ int run_daemon(Config config, const RunOptions& options) {
     slot_timer.expires_after(std::chrono::nanoseconds(next - now));
     slot_timer.async_wait([&](const boost::system::error_code& ec) {
       if (ec || stopping) return;
-      std::uint64_t dropped = 0;
-      for (const auto& p : ports)
-        dropped += p->counters().tx_dropped;
-      pipeline.set_tx_dropped(dropped + tx_not_sent);
+      link.poll();
+      pipeline.set_link_diagnostics(link.diagnostics());
       pipeline.advance(realtime_ns(), sink);
       schedule();
     });

@@ -47,6 +47,16 @@ SendStatus FakeCanPort::send(const can::Frame& frame) {
     ++counters_.tx_dropped;
     return SendStatus::kDropped;
   }
+  if (send_error_) {
+    ++counters_.tx_errors;
+    if (on_health_) {
+      HealthEvent ev;
+      ev.kind = HealthKind::kSendError;
+      ev.ec = send_error_;
+      on_health_(ev);
+    }
+    return SendStatus::kError;
+  }
   sent_.push_back(frame);
   ++counters_.tx_frames;
   return SendStatus::kSent;

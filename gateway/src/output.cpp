@@ -27,10 +27,11 @@ OutputScheduler::OutputScheduler(const OutputConfig& config, std::shared_ptr<con
     const auto over = config.messages.find(m.name());
     const OutputMessageConfig oc = over == config.messages.end() ? OutputMessageConfig{} : over->second;
     const bool fd_message = mc.is_fd();
-    const bool default_enabled = config.fd_single_frame
-                                     ? (fd_message || m.name() == "NAV_DIAGNOSTICS" ||
-                                        m.name() == "NAV_INTEGRITY" || m.name() == "NAV_FILTER_REJECTS")
-                                     : !fd_message;
+    const bool default_enabled =
+        config.fd_single_frame
+            ? (fd_message || m.name() == "NAV_DIAGNOSTICS" || m.name() == "NAV_INTEGRITY" ||
+               m.name() == "NAV_FILTER_REJECTS" || m.name() == "NAV_EVENTS")
+            : !fd_message;
     const bool enabled = over == config.messages.end() ? default_enabled : oc.enabled;
     if (!enabled) continue;
     Scheduled s;

@@ -182,7 +182,11 @@ const std::array kQuantities{
     NAVGW_PUBLISHED("REJECTED_COUNTER", static_cast<double>(d.rejected_counter % 4096)),
     NAVGW_PUBLISHED("REJECTED_LENGTH", static_cast<double>(d.rejected_length % 256)),
     NAVGW_PUBLISHED("REJECTED_RANGE", static_cast<double>(d.rejected_range % 256)),
-    NAVGW_PUBLISHED("TX_DROPPED", static_cast<double>(d.tx_dropped % 256)),
+    NAVGW_PUBLISHED("TX_DROPPED", static_cast<double>(d.link.tx_dropped % 256)),
+    // Saturating, not wrapping: a consumer must never read a wrapped 0 as "no foreign frames".
+    NAVGW_PUBLISHED("FOREIGN_FRAMES",
+                    static_cast<double>(std::min<std::uint64_t>(d.link.foreign_frames, 4095))),
+    NAVGW_PUBLISHED("FOREIGN_TRANSMITTER", d.link.foreign_transmitter ? 1.0 : 0.0),
 };
 #undef NAVGW_FIELD
 #undef NAVGW_BIT

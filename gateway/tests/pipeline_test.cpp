@@ -122,10 +122,12 @@ TEST(Pipeline, ReceiveFiltersAreTheMappedIdsAndOutputsAreOwnIds) {
   EXPECT_EQ(filters->size(), 3U);  // WHEEL_SPEEDS, IMU_RATES, IMU_ACCEL
   for (const can::IdFilter& id : p.owned_ids()) {
     EXPECT_GE(id.id, 0x600U);
-    EXPECT_LE(id.id, 0x613U);  // NAV_INTEGRITY 0x612, NAV_FILTER_REJECTS 0x613
+    EXPECT_LE(id.id, 0x614U);  // NAV_INTEGRITY 0x612, NAV_FILTER_REJECTS 0x613, NAV_EVENTS 0x614
     EXPECT_NE(id.id, 0x610U);  // NAV_SOLUTION_FD is off unless fd_single_frame
     EXPECT_NE(id.id, 0x611U);
   }
+  // 0x600-0x60F, NAV_INTEGRITY, NAV_FILTER_REJECTS and NAV_EVENTS
+  EXPECT_EQ(p.owned_ids().size(), 19U);
 }
 
 TEST(Pipeline, DeadReckonsEastAtTheWheelSpeedAndPublishesProtectedFrames) {

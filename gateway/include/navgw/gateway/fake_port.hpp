@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "navgw/can/id_filter.hpp"
@@ -30,6 +31,10 @@ class FakeCanPort final : public CanPort {
   // Test controls.
   void inject(const can::TimedFrame& frame);  // delivered asynchronously, in injection order
   void set_tx_capacity(std::size_t frames) { tx_capacity_ = frames; }  // beyond it sends are dropped
+  // While set, every send is refused as the kernel refuses a write (e.g. ENETDOWN with the link down):
+  // counted in tx_errors and reported as a kSendError health event from within send(), as SocketCanPort
+  // does. std::error_code{} sends again.
+  void set_send_error(std::error_code error) { send_error_ = error; }
   [[nodiscard]] const std::vector<can::Frame>& sent() const noexcept { return sent_; }
 
  private:
@@ -43,6 +48,7 @@ class FakeCanPort final : public CanPort {
   PortCounters counters_;
   std::vector<can::Frame> sent_;
   std::size_t tx_capacity_ = static_cast<std::size_t>(-1);
+  std::error_code send_error_;
   bool closed_ = false;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };

@@ -12,13 +12,20 @@
 
 namespace navgw::gw {
 
-// Counters the diagnostics frame (NAV_DIAGNOSTICS) publishes.
+// What the live output port observed (OutputLink, `navgw run`); zero in a replay, which has no bus.
+struct LinkDiagnostics {
+  std::uint64_t tx_dropped = 0;      // frames not sent: given up on a full queue or refused by the kernel
+  std::uint64_t foreign_frames = 0;  // frames on navgw's output ids that navgw did not send
+  bool foreign_transmitter = false;  // one of them within the hold time (3 s)
+};
+
+// Counters the diagnostics frames (NAV_DIAGNOSTICS, NAV_EVENTS) publish.
 struct OutputDiagnostics {
   std::uint64_t rejected_checksum = 0;
   std::uint64_t rejected_counter = 0;
   std::uint64_t rejected_length = 0;
   std::uint64_t rejected_range = 0;
-  std::uint64_t tx_dropped = 0;
+  LinkDiagnostics link;
 };
 
 struct OutputQuantity {

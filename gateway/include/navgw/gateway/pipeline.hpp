@@ -91,7 +91,8 @@ class Pipeline {
   [[nodiscard]] std::int64_t next_output_ns() const noexcept;
 
   void set_observer(SolutionObserver observer) { observer_ = std::move(observer); }
-  void set_tx_dropped(std::uint64_t dropped) noexcept { diagnostics_.tx_dropped = dropped; }
+  // What the live output port observed, published from the next slot on (NAV_DIAGNOSTICS, NAV_EVENTS).
+  void set_link_diagnostics(const LinkDiagnostics& link) noexcept { diagnostics_.link = link; }
 
   [[nodiscard]] const PipelineCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] std::vector<OutputMessageCount> output_message_counts() const;
