@@ -764,26 +764,55 @@ class SyntaxParser {
   bool skipping_signals_ = false;  // the last BO_ failed: its SG_ lines are skipped without more errors
 };
 
+// Longest message a diagnostic keeps: its own words and names (identifiers of the file, excerpts of its
+// strings, shortened by describe_token) fit; a name of megabytes does not.
+constexpr std::size_t kMaxMessageChars = 400;
+
+// The message as a terminal may show it: printable ASCII as it is, every other byte (control characters,
+// DEL, Latin-1 or UTF-8 bytes, binary content) as \xNN, so that no byte of the file can move the cursor,
+// change colours or retitle the terminal; cut with "..." after kMaxMessageChars.
+std::string displayable(std::string_view message) {
+  constexpr std::array<char, 16> kHex{'0', '1', '2', '3', '4', '5', '6', '7',
+                                      '8', '9', 'A', 'B', 'C', 'D', 'E', 'F'};
+  std::string out;
+  out.reserve(std::min(message.size(), kMaxMessageChars) + 3);
+  for (const char ch : message) {
+    if (out.size() >= kMaxMessageChars) {
+      out += "...";
+      break;
+    }
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c < 0x7F) {
+      out.push_back(ch);
+    } else {
+      out += "\\x";
+      out.push_back(kHex[c >> 4U]);
+      out.push_back(kHex[c & 0xFU]);
+    }
+  }
+  return out;
+}
+
 DbcDiagnostic make_diagnostic(DbcSeverity severity, DbcDiagnosticCode code, const std::string& file,
-                              DbcLocation at, std::string message) {
+                              DbcLocation at, std::string_view message) {
   DbcDiagnostic d;
   d.severity = severity;
   d.code = code;
   d.file = file;
   d.line = at.line;
   d.column = at.column;
-  d.message = std::move(message);
+  d.message = displayable(message);
   return d;
 }
 
 }  // namespace
 
 void DbcDiagnostics::error(DbcDiagnosticCode code, DbcLocation at, std::string message) {
-  errors_.push_back(make_diagnostic(DbcSeverity::kError, code, file_, at, std::move(message)));
+  errors_.push_back(make_diagnostic(DbcSeverity::kError, code, file_, at, message));
 }
 
 void DbcDiagnostics::warning(DbcDiagnosticCode code, DbcLocation at, std::string message) {
-  warnings_.push_back(make_diagnostic(DbcSeverity::kWarning, code, file_, at, std::move(message)));
+  warnings_.push_back(make_diagnostic(DbcSeverity::kWarning, code, file_, at, message));
 }
 
 void DbcDiagnostics::finish_into(DbcParseResult& result) {

@@ -2,7 +2,9 @@
 // expected, and return no Database.
 #include <gtest/gtest.h>
 
+#include <random>
 #include <string>
+#include <vector>
 
 #include "dbc_test_util.hpp"
 #include "navgw/can/dbc_parser.hpp"
@@ -222,6 +224,78 @@ TEST(DbcErrors, AnErrorOnTheLastLineStillWithholdsTheWholeModel) {
   EXPECT_FALSE(r.ok());
   ASSERT_EQ(r.errors.size(), 1U);
   EXPECT_EQ(r.errors[0].message, "expected ';' ending CM_, found end of file");
+}
+
+// Every diagnostic of `r` as it is printed: printable ASCII only, at most the 400-character message.
+void expect_displayable(const DbcParseResult& r) {
+  for (const std::vector<DbcDiagnostic>* list : {&r.errors, &r.warnings}) {
+    for (const DbcDiagnostic& d : *list) {
+      EXPECT_LE(d.message.size(), 403U) << d.message.substr(0, 80);
+      for (const char c : d.to_string())
+        ASSERT_TRUE(c >= 0x20 && c < 0x7F)
+            << "byte " << static_cast<int>(static_cast<unsigned char>(c)) << " in: " << d.message;
+    }
+  }
+}
+
+TEST(DbcErrors, ControlBytesOfTheFileAreShownEscapedNeverRaw) {
+  // GIVEN terminal escape sequences (clear screen, set title, bell) in a string where a number belongs
+  const DbcParseResult r =
+      parse_dbc("BO_ \"\x1B[2J\x1B]0;pwned\x07hello world this is long\" M: 8 E\n", "t.dbc");
+  // THEN the excerpt is the first 24 bytes with every control byte as \xNN
+  ASSERT_EQ(r.errors.size(), 1U);
+  EXPECT_EQ(
+      r.errors[0].to_string(),
+      "t.dbc:1:5: error: expected the message id, found string \"\\x1B[2J\\x1B]0;pwned\\x07hello worl...\"");
+  expect_displayable(r);
+}
+
+TEST(DbcErrors, NamesFromStringsAreShownEscapedInLaterChecksToo) {
+  // GIVEN an attribute whose name (a string) carries a colour sequence, then a value of the wrong type
+  const DbcParseResult r =
+      parse_dbc("BA_DEF_ BO_ \"\x1B[31mX\" INT 0 10;\nBO_ 1 M: 8 E\nBA_ \"\x1B[31mX\" BO_ 1 \"text\";\n");
+  ASSERT_EQ(r.errors.size(), 1U) << testing::all_diagnostics(r);
+  EXPECT_EQ(r.errors[0].message, "attribute '\\x1B[31mX': expected an integer, found string \"text\"");
+  expect_displayable(r);
+}
+
+TEST(DbcErrors, AMessageNamingAHugeNameIsCut) {
+  // GIVEN two signals of one message with the same 100,000-character name
+  const std::string name(100'000, 'S');
+  const std::string sig = " SG_ " + name + " : 0|8@1+ (1,0) [0|0] \"\" E\n";
+  const DbcParseResult r = parse_dbc("BU_: E\nBO_ 1 M: 8 E\n" + sig + sig);
+  ASSERT_FALSE(r.warnings.empty());
+  // THEN the duplicate's warning is cut to 400 characters
+  EXPECT_EQ(r.warnings[0].message.size(), 403U);
+  EXPECT_TRUE(r.warnings[0].message.ends_with("...")) << r.warnings[0].message.substr(0, 80);
+  expect_displayable(r);
+}
+
+// GIVEN binary content (random bytes, alone and mixed with DBC keywords so that the parser gets past the
+// first token), THEN no diagnostic carries a raw byte of it, each names a line and column, and there are
+// at most kMaxDbcErrors + 1 of them: the file's content is never echoed.
+TEST(DbcErrors, BinaryContentIsNeverEchoed) {
+  constexpr std::uint32_t kSeed = 20261218;
+  std::mt19937 rng(kSeed);
+  SCOPED_TRACE("seed " + std::to_string(kSeed));
+  const std::vector<std::string> words{"BO_ ", "SG_ ", "CM_ ", "BA_DEF_ ", "BA_ ",   "VAL_ ",  "\"", ":",
+                                       ";",    "1 ",   "M ",   "@1+ ",     "(1,0) ", "[0|1] ", "\n"};
+  for (int round = 0; round < 200; ++round) {
+    std::string text;
+    const std::size_t length = 1 + rng() % 4096;
+    while (text.size() < length) {
+      if (round % 2 == 1 && rng() % 3 == 0) {
+        text += words[rng() % words.size()];
+      } else {
+        text.push_back(static_cast<char>(rng() & 0xFFU));
+      }
+    }
+    const DbcParseResult r = parse_dbc(text, "binary.dbc");
+    EXPECT_LE(r.errors.size(), kMaxDbcErrors + 1);
+    for (const DbcDiagnostic& d : r.errors)
+      EXPECT_GT(d.line, 0U) << d.to_string();
+    expect_displayable(r);
+  }
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 // Replays the DBC fuzz corpus (seeds and every crash the fuzzer ever found) through the parser: no input
-// may crash, a model is returned exactly when there are no errors, and every model round-trips.
+// may crash, a model is returned exactly when there are no errors, every model round-trips, and no
+// diagnostic carries a byte that is not printable ASCII.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -24,6 +26,11 @@ TEST(DbcFuzzCorpus, EveryInputParsesWithoutCrashing) {
     const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     const DbcParseResult r = parse_dbc(text, entry.path().filename().string());
     EXPECT_EQ(r.ok(), r.errors.empty());
+    for (const auto* list : {&r.errors, &r.warnings})
+      for (const DbcDiagnostic& d : *list)
+        EXPECT_TRUE(std::all_of(d.message.begin(), d.message.end(), [](char c) {
+          return c >= 0x20 && c < 0x7F;
+        })) << d.message;
     if (r.ok()) {
       ++loaded;
       testing::expect_round_trip(*r.database);

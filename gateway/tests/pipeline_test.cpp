@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <numbers>
 
@@ -243,6 +245,34 @@ TEST(Pipeline, ConfigurationReferencingAMissingSignalFailsWithTheKey) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("message IMU_RATES has no signal RATE_W"), std::string::npos)
         << e.what();
+  }
+}
+
+// GIVEN a bus DBC that is binary content starting with a terminal escape sequence, THEN the start fails
+// with the file, line and column of the first problem, and the message carries no byte of the file raw.
+TEST(Pipeline, AnUnreadableDbcIsNamedWithoutEchoingItsContent) {
+  std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);
+  const std::string path = std::string(NAVGW_TEST_OUTPUT_DIR) + "/binary.dbc";
+  std::string content = "\x1B[2J\x1B]0;pwned\x07";
+  for (int i = 0; i < 4096; ++i)
+    content.push_back(static_cast<char>((i * 37 + 11) & 0xFF));
+  std::ofstream(path, std::ios::binary) << content;
+  Config c = test_config();
+  c.buses[0].dbc = {path};
+  try {
+    Pipeline p(c);
+    FAIL() << "a binary DBC was accepted";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(
+        what.find(path +
+                  ":1:1: error: expected a DBC keyword (BO_, SG_, CM_, BA_, VAL_, ...), found byte 0x1B"),
+        std::string::npos)
+        << what;
+    for (const char ch : what)
+      ASSERT_TRUE(ch == '\n' || (ch >= 0x20 && ch < 0x7F))
+          << "byte " << static_cast<int>(ch) << " in: " << what;
+    EXPECT_LT(what.size(), 1000U) << what;
   }
 }
 

@@ -60,6 +60,9 @@ struct DbcDiagnostic {
   std::string file;
   std::uint32_t line = 0;    // 1-based; 0 for whole-file problems
   std::uint32_t column = 0;  // 1-based byte column (a tab counts as one), after a BOM on line 1
+  // Printable ASCII only: any other byte of the file that a message quotes (control characters, binary
+  // content, Latin-1 or UTF-8) is written \xNN, and a message is at most 400 characters (then "..."), so
+  // that printing it never echoes the file's content raw to a terminal.
   std::string message;
   // "file:line:column: error: message" (or "warning:")
   [[nodiscard]] std::string to_string() const;
