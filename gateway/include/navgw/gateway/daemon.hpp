@@ -3,7 +3,8 @@
 // on the kernel's receive clock (CLOCK_REALTIME, the clock of SO_TIMESTAMPNS), SIGINT/SIGTERM for a clean
 // shutdown, systemd notification (READY, WATCHDOG, STATUS) when started by systemd, and a periodic log line
 // of the counters. Interfaces that go down, disappear or report bus-off are reported and reopened by the
-// ports; the loop never exits for them.
+// ports; the loop never exits for them. The output bus goes through an OutputLink (output_link.hpp): send
+// failures and another transmitter on the output ids are logged at a bounded rate and published.
 #pragma once
 
 #include <chrono>
