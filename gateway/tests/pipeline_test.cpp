@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <numbers>
 
@@ -122,10 +124,12 @@ TEST(Pipeline, ReceiveFiltersAreTheMappedIdsAndOutputsAreOwnIds) {
   EXPECT_EQ(filters->size(), 3U);  // WHEEL_SPEEDS, IMU_RATES, IMU_ACCEL
   for (const can::IdFilter& id : p.owned_ids()) {
     EXPECT_GE(id.id, 0x600U);
-    EXPECT_LE(id.id, 0x613U);  // NAV_INTEGRITY 0x612, NAV_FILTER_REJECTS 0x613
+    EXPECT_LE(id.id, 0x614U);  // NAV_INTEGRITY 0x612, NAV_FILTER_REJECTS 0x613, NAV_EVENTS 0x614
     EXPECT_NE(id.id, 0x610U);  // NAV_SOLUTION_FD is off unless fd_single_frame
     EXPECT_NE(id.id, 0x611U);
   }
+  // 0x600-0x60F, NAV_INTEGRITY, NAV_FILTER_REJECTS and NAV_EVENTS
+  EXPECT_EQ(p.owned_ids().size(), 19U);
 }
 
 TEST(Pipeline, DeadReckonsEastAtTheWheelSpeedAndPublishesProtectedFrames) {
@@ -297,6 +301,34 @@ TEST(PipelineTimeGap, ASilentSecondIsAGapTheSolutionIsHeldThroughAndTheStatusSay
   EXPECT_LT(moved_m, 1.0);
   // ... and its accuracy covers the 20 m the vehicle may have gone: (|v| T + a T^2 / 2) / 3 = 9.3 m
   EXPECT_GT(std::hypot(after.sigma_north_m, after.sigma_east_m), 9.0);
+}
+
+// GIVEN a bus DBC that is binary content starting with a terminal escape sequence, THEN the start fails
+// with the file, line and column of the first problem, and the message carries no byte of the file raw.
+TEST(Pipeline, AnUnreadableDbcIsNamedWithoutEchoingItsContent) {
+  std::filesystem::create_directories(NAVGW_TEST_OUTPUT_DIR);
+  const std::string path = std::string(NAVGW_TEST_OUTPUT_DIR) + "/binary.dbc";
+  std::string content = "\x1B[2J\x1B]0;pwned\x07";
+  for (int i = 0; i < 4096; ++i)
+    content.push_back(static_cast<char>((i * 37 + 11) & 0xFF));
+  std::ofstream(path, std::ios::binary) << content;
+  Config c = test_config();
+  c.buses[0].dbc = {path};
+  try {
+    Pipeline p(c);
+    FAIL() << "a binary DBC was accepted";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(
+        what.find(path +
+                  ":1:1: error: expected a DBC keyword (BO_, SG_, CM_, BA_, VAL_, ...), found byte 0x1B"),
+        std::string::npos)
+        << what;
+    for (const char ch : what)
+      ASSERT_TRUE(ch == '\n' || (ch >= 0x20 && ch < 0x7F))
+          << "byte " << static_cast<int>(ch) << " in: " << what;
+    EXPECT_LT(what.size(), 1000U) << what;
+  }
 }
 
 }  // namespace
