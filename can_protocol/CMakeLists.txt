@@ -10,6 +10,7 @@ add_library(can_protocol
   src/dbc_lint.cpp
   src/dbc_writer.cpp
   src/candump.cpp
+  src/file_input.cpp
   src/e2e.cpp
   src/timing.cpp
   src/bits.cpp
@@ -31,6 +32,7 @@ if(NAVGW_BUILD_TESTS)
       tests/dbc_numbers_test.cpp
       tests/dbc_fuzz_corpus_test.cpp
       tests/candump_test.cpp
+      tests/file_input_test.cpp
       tests/e2e_test.cpp
       tests/timing_test.cpp
       tests/bits_test.cpp

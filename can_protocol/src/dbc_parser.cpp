@@ -7,8 +7,6 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <string>
 #include <utility>
@@ -16,6 +14,7 @@
 #include "dbc_lexer.hpp"
 #include "dbc_number.hpp"
 #include "dbc_syntax.hpp"
+#include "navgw/can/file_input.hpp"
 
 namespace navgw::can {
 namespace detail {
@@ -827,17 +826,16 @@ DbcParseResult parse_dbc(std::string_view text, std::string_view file_name) {
 }
 
 DbcParseResult load_dbc(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string text;
-  if (in) text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  if (!in || in.bad()) {
+  const FileText file = read_file_text(path, kMaxDbcFileBytes);
+  if (!file.ok()) {
     DbcParseResult result;
     detail::DbcDiagnostics diagnostics{path.string()};
-    diagnostics.error(DbcDiagnosticCode::kIo, detail::DbcLocation{0, 0}, "cannot read the file");
+    diagnostics.error(DbcDiagnosticCode::kIo, detail::DbcLocation{0, 0},
+                      "cannot read the file: " + file.error);
     diagnostics.finish_into(result);
     return result;
   }
-  return parse_dbc(text, path.string());
+  return parse_dbc(file.text, path.string());
 }
 
 DbcLoad load_dbc_for_use(const std::filesystem::path& path, std::string_view heading) {
