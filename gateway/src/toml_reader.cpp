@@ -3,8 +3,11 @@
 #include <fmt/format.h>
 
 #include <toml++/toml.h>
+#include <cctype>
 #include <cmath>
 #include <set>
+
+#include "navgw/can/file_input.hpp"
 
 namespace navgw::gw {
 
@@ -103,14 +106,94 @@ std::shared_ptr<TomlDocument> document_of(const std::filesystem::path& file, Tom
   }
 }
 
+bool is_key_run_char(char c) noexcept {
+  return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == ' ' || c == '\t';
+}
+
+// Refuses a dotted key of more than kMaxTomlDottedKeys keys before toml++ recurses into it. A lexical scan:
+// a "run" is a stretch of bare-key characters, blanks, quoted strings and dots (a key, or a value such as
+// 1.5 with at most one dot); anything else ends it. Strings and comments are skipped (their dots are text),
+// so the check needs no TOML grammar, and every valid file with short keys passes.
+void check_dotted_keys(std::string_view text, const std::filesystem::path& file) {
+  std::size_t line = 1;
+  std::size_t line_start = 0;
+  std::size_t dots = 0;
+  std::size_t run_line = 1;
+  std::size_t run_column = 1;
+  bool in_run = false;
+  std::size_t i = 0;
+  const auto advance = [&] {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+    ++i;
+  };
+  // Skips a string from its opening quote: `delimiter` (1 or 3 quote characters), escapes in basic ones.
+  const auto skip_string = [&](char quote, std::size_t delimiter) {
+    for (std::size_t k = 0; k < delimiter; ++k)
+      advance();
+    while (i < text.size()) {
+      if (quote == '"' && text[i] == '\\' && i + 1 < text.size()) {
+        advance();
+        advance();
+      } else if (text.compare(i, delimiter, std::string(delimiter, quote)) == 0) {
+        for (std::size_t k = 0; k < delimiter; ++k)
+          advance();
+        return;
+      } else if (delimiter == 1 && text[i] == '\n') {
+        return;  // an unterminated string: toml++ reports it
+      } else {
+        advance();
+      }
+    }
+  };
+  while (i < text.size()) {
+    const char c = text[i];
+    const bool string = c == '"' || c == '\'';
+    if (string || c == '.' || is_key_run_char(c)) {
+      if (!in_run) {
+        in_run = true;
+        dots = 0;
+        run_line = line;
+        run_column = i - line_start + 1;
+      }
+      if (c == '.' && ++dots >= kMaxTomlDottedKeys) {
+        throw ConfigError(fmt::format("{}:{}:{}: a dotted key of more than {} keys (navgw's limit)",
+                                      file.string(), run_line, run_column, kMaxTomlDottedKeys));
+      }
+      if (string) {
+        skip_string(c, text.compare(i, 3, std::string(3, c)) == 0 ? 3 : 1);
+      } else {
+        advance();
+      }
+      continue;
+    }
+    in_run = false;
+    if (c == '#') {
+      while (i < text.size() && text[i] != '\n')
+        advance();
+      continue;
+    }
+    advance();
+  }
+}
+
 }  // namespace
 
+std::string read_toml_file(const std::filesystem::path& file) {
+  can::FileText read = can::read_file_text(file, kMaxTomlFileBytes);
+  if (!read.ok()) throw ConfigError(fmt::format("{}: {}", file.string(), read.error));
+  return std::move(read.text);
+}
+
 TomlTable TomlTable::parse(std::string_view text, const std::filesystem::path& file, TomlDialect dialect) {
+  check_dotted_keys(text, file);
   return top_level(document_of(file, dialect, [&] { return toml::parse(text, file.string()); }));
 }
 
 TomlTable TomlTable::parse_file(const std::filesystem::path& file, TomlDialect dialect) {
-  return top_level(document_of(file, dialect, [&] { return toml::parse_file(file.string()); }));
+  return parse(read_toml_file(file), file, dialect);
 }
 
 void TomlTable::fail_here(std::string_view what) const {

@@ -40,6 +40,16 @@ enum class TomlDialect : std::uint8_t {
   kScenario,
 };
 
+// The size limit of a TOML file (the gateway configuration, a scenario): the shipped ones are a few KiB.
+inline constexpr std::size_t kMaxTomlFileBytes = std::size_t{1} << 20;  // 1 MiB
+// The most keys in one dotted key ("a.b.c" has 3), in a table header or before an '=': the deepest key
+// navgw reads has 4 (output.messages.NAME.rate_hz). toml++ recurses once per key and would overflow the
+// stack on a header of 100,000 keys; the text is checked for this before toml++ sees it.
+inline constexpr std::size_t kMaxTomlDottedKeys = 64;
+
+// The text of a TOML file, read within kMaxTomlFileBytes; ConfigError "file: is a directory" etc.
+[[nodiscard]] std::string read_toml_file(const std::filesystem::path& file);
+
 struct TomlDocument;  // the parsed file, shared by its tables
 
 // One table of a parsed file. Getters look keys up by name and remember them for finish(). The maybe_*
