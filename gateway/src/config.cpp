@@ -5,15 +5,25 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <optional>
-#include <sstream>
 #include <string_view>
 
 namespace navgw::gw {
 namespace {
+
+// Bounds beyond which a value can only be a mistake (README "Configuration reference").
+constexpr double kDay_s = 86400.0;
+constexpr double kMaxTimeoutCycles = 1000.0;  // a sensor that stopped would go unnoticed for minutes
+constexpr double kMaxInvalidAfter = 1000.0;
+constexpr double kMaxWheelScale = 2.0;     // twice the nominal rolling radius: a unit error, not a tyre
+constexpr double kMaxWheelRadius_m = 2.0;  // the largest haul-truck tyres have a radius under 2 m
+constexpr double kSingularDeterminant = 1e-9;
+// The fastest any output can be sent: a classical frame of 1 data byte is at least 47 + 8 = 55 bits
+// (ISO 11898-1, without stuff bits), 1 Mbit/s is the classical maximum, so 1e6 / 55 frames per second.
+// The output DBC's frame sizes and bitrate give the real bound (OutputScheduler checks the bus load).
+constexpr double kMaxOutputRate_Hz = 18181.0;
 
 // A DBC signal: "MESSAGE.SIGNAL", optionally with a leading '-'.
 SignalRef parse_signal(const TomlTable& t, std::string_view key, const std::string& text) {
@@ -100,8 +110,15 @@ void read_inputs(TomlTable& top, Config& c) {
                            {{"speed", WheelInput::kSpeed}, {"ticks", WheelInput::kTicks}});
     static constexpr std::array<const char*, 4> kNames{"front_left", "front_right", "rear_left",
                                                        "rear_right"};
-    for (std::size_t i = 0; i < 4; ++i)
+    for (std::size_t i = 0; i < 4; ++i) {
       w.wheel[i] = opt_signal(*t, kNames[i]);
+      for (std::size_t j = 0; j < i && w.wheel[i]; ++j) {
+        if (w.wheel[j] && w.wheel[j]->message == w.wheel[i]->message &&
+            w.wheel[j]->signal == w.wheel[i]->signal)
+          t->fail_at(kNames[i], fmt::format("{}.{} is already {}", w.wheel[i]->message, w.wheel[i]->signal,
+                                            w.wheel[j]->key));
+      }
+    }
     if (w.kind == WheelInput::kSpeed) {
       w.unit = t->req_choice<SpeedUnit>("unit", {{"km/h", SpeedUnit::kKmh},
                                                  {"m/s", SpeedUnit::kMps},
@@ -171,12 +188,24 @@ void read_inputs(TomlTable& top, Config& c) {
     m.delay_s = delay_of(*t);
     m.axis = {signal(*t, "x"), signal(*t, "y"), signal(*t, "z")};
     m.declination_deg = t->opt_number("declination_deg", 0.0);
+    if (std::abs(m.declination_deg) > 180.0) t->fail_at("declination_deg", "must be within [-180, 180]");
     m.hard_iron = t->maybe_numbers<3>("hard_iron").value_or(std::array<double, 3>{0, 0, 0});
     const std::array<double, 9> si =
         t->maybe_numbers<9>("soft_iron").value_or(std::array<double, 9>{1, 0, 0, 0, 1, 0, 0, 0, 1});
     for (std::size_t r = 0; r < 3; ++r)
       for (std::size_t k = 0; k < 3; ++k)
         m.soft_iron[r][k] = si[r * 3 + k];
+    // A singular matrix maps the field onto a plane or a line: the heading is lost. Singular relative to
+    // the matrix's scale (|det| against max|a_ij|^3), so that a matrix in any unit is judged alike.
+    const auto& a = m.soft_iron;
+    const double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+                       a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+                       a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+    double scale = 0.0;
+    for (const double v : si)
+      scale = std::max(scale, std::abs(v));
+    if (!(std::abs(det) > kSingularDeterminant * scale * scale * scale))
+      t->fail_at("soft_iron", fmt::format("is singular (determinant {:g}): it would lose the heading", det));
     t->finish();
     c.mag = std::move(m);
   }
@@ -273,13 +302,15 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
     const bool need_pose = c.init.source != InitSource::kGnss;
     if (need_pose || t->has("latitude_deg")) {
       c.init.latitude_deg = t->req_number("latitude_deg");
-      if (std::abs(c.init.latitude_deg) > 90) t->fail_at("latitude_deg", "must be within [-90, 90]");
+      // At a pole the east axis and the heading are undefined (and the filters divide by cos(latitude)).
+      if (!(std::abs(c.init.latitude_deg) < 90)) t->fail_at("latitude_deg", "must be within (-90, 90)");
       c.init.longitude_deg = t->req_number("longitude_deg");
       if (std::abs(c.init.longitude_deg) > 180) t->fail_at("longitude_deg", "must be within [-180, 180]");
       c.init.height_m = t->req_number("height_m");
     }
     if (need_pose || t->has("heading_deg")) {
       c.init.heading_deg = t->req_number("heading_deg");
+      if (std::abs(c.init.heading_deg) > 360.0) t->fail_at("heading_deg", "must be within [-360, 360]");
     } else {
       c.init.heading_configured = false;
     }
@@ -299,7 +330,15 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
     c.vehicle.track_front_m = t->req_positive("track_front_m");
     c.vehicle.track_rear_m = t->req_positive("track_rear_m");
     c.vehicle.wheel_radius_m = t->opt_positive("wheel_radius_m", 0.0);
+    if (c.vehicle.wheel_radius_m > kMaxWheelRadius_m)
+      t->fail_at("wheel_radius_m", fmt::format("must be at most {} m", kMaxWheelRadius_m));
     c.vehicle.wheel_scale = t->maybe_numbers<4>("wheel_scale").value_or(std::array<double, 4>{1, 1, 1, 1});
+    for (std::size_t i = 0; i < 4; ++i) {
+      const double k = c.vehicle.wheel_scale[i];
+      if (!(k > 0.0) || k > kMaxWheelScale)
+        t->fail_at("wheel_scale",
+                   fmt::format("wheel_scale[{}] must be within (0, {}], found {}", i, kMaxWheelScale, k));
+    }
     c.vehicle.speed_wheels = t->opt_choice("speed_wheels", nav::SpeedWheels::kRearAxle,
                                            {{"rear", nav::SpeedWheels::kRearAxle},
                                             {"front", nav::SpeedWheels::kFrontAxle},
@@ -309,6 +348,8 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
                                                  {"axle_average", nav::TurnCompensation::kAxleAverage}});
     c.vehicle.imu_mounting_deg =
         t->maybe_numbers<3>("imu_mounting_deg").value_or(std::array<double, 3>{0, 0, 0});
+    for (const double angle : c.vehicle.imu_mounting_deg)
+      if (std::abs(angle) > 360.0) t->fail_at("imu_mounting_deg", "each angle must be within [-360, 360]");
     t->finish();
   }
   read_inputs(top, c);
@@ -329,7 +370,13 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
           oc.id = static_cast<std::uint32_t>(*v);
         }
         if (m.has("extended")) oc.extended = m.opt_bool("extended", false);
-        if (m.has("rate_hz")) oc.rate_hz = m.req_positive("rate_hz");
+        if (m.has("rate_hz")) {
+          oc.rate_hz = m.req_positive("rate_hz");
+          if (*oc.rate_hz > kMaxOutputRate_Hz)
+            m.fail_at("rate_hz",
+                      fmt::format("must be at most {} Hz (a 1-byte frame back to back on a 1 Mbit/s bus)",
+                                  kMaxOutputRate_Hz));
+        }
         oc.enabled = m.opt_bool("enabled", true);
         if (oc.id && !oc.extended.value_or(false) && *oc.id > 0x7FF)
           m.fail_at("id", "above 0x7FF: set extended = true for a 29-bit id");
@@ -342,12 +389,20 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
   }
   if (auto t = top.sub("health")) {
     c.health.timeout_cycles = t->opt_positive("timeout_cycles", 2.0);
+    if (c.health.timeout_cycles > kMaxTimeoutCycles)
+      t->fail_at("timeout_cycles", fmt::format("must be at most {} cycles", kMaxTimeoutCycles));
     const double n = t->opt_positive("invalid_after", 5.0);
+    if (n != std::floor(n) || n > kMaxInvalidAfter)
+      t->fail_at("invalid_after",
+                 fmt::format("must be a whole number of frames 1..{}, found {}", kMaxInvalidAfter, n));
     c.health.invalid_after = static_cast<std::uint32_t>(n);
     c.health.log_interval_s = t->opt_positive("log_interval_s", 10.0);
+    if (c.health.log_interval_s > kDay_s) t->fail_at("log_interval_s", "must be at most a day (86400 s)");
     c.health.watchdog_interval_s = t->opt_number("watchdog_interval_s", 0.0);
     if (c.health.watchdog_interval_s < 0.0)
       t->fail_at("watchdog_interval_s", "must be 0 (half of systemd's WatchdogSec) or positive");
+    if (c.health.watchdog_interval_s > kDay_s)
+      t->fail_at("watchdog_interval_s", "must be at most a day (86400 s)");
     t->finish();
   }
   top.finish();
@@ -381,11 +436,7 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
 }
 
 Config load_config(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open the configuration file", file.string()));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_config(ss.str(), file);
+  return parse_config(read_toml_file(file), file);
 }
 
 }  // namespace navgw::gw

@@ -9,10 +9,36 @@
 #include <numbers>
 #include <set>
 #include <string_view>
+#include <utility>
+#include <variant>
 
 #include "navgw/can/e2e_dbc.hpp"
 
 namespace navgw::gw {
+namespace {
+
+// A bitrate attribute of the output DBC (network level, INT or FLOAT), else `fallback`.
+double bitrate_of(const can::Database& db, std::string_view attribute, double fallback) {
+  const can::Attribute* a = db.find_attribute(attribute);
+  if (a == nullptr) return fallback;
+  const double v = std::holds_alternative<std::int64_t>(a->value)
+                       ? static_cast<double>(std::get<std::int64_t>(a->value))
+                       : (std::holds_alternative<double>(a->value) ? std::get<double>(a->value) : 0.0);
+  return v > 0 ? v : fallback;
+}
+
+// A lower bound on the time one frame of `bytes` occupies the bus, seconds: its bits without stuff bits
+// (ISO 11898-1:2015). Classical: 47 + 8 n bits (a 29-bit id adds 20) at the nominal rate. CAN FD: the
+// 29 arbitration and end-of-frame bits (+20) at the nominal rate, 8 n + 27 bits (DLC, data, stuff count,
+// CRC-17; CRC-21 above 16 bytes: + 4) at the data rate.
+double frame_time_s(std::uint32_t bytes, bool extended, bool fd, double nominal_bps, double data_bps) {
+  const double id_bits = extended ? 20.0 : 0.0;
+  const double data_bits = 8.0 * bytes;
+  if (!fd) return (47.0 + id_bits + data_bits) / nominal_bps;
+  return (29.0 + id_bits) / nominal_bps + (data_bits + (bytes > 16 ? 31.0 : 27.0)) / data_bps;
+}
+
+}  // namespace
 
 OutputScheduler::OutputScheduler(const OutputConfig& config, std::shared_ptr<const can::Database> database)
     : database_(std::move(database)), codec_(std::make_unique<can::Codec>(database_)) {
@@ -22,6 +48,12 @@ OutputScheduler::OutputScheduler(const OutputConfig& config, std::shared_ptr<con
       throw ConfigError(fmt::format("output.messages.{}: no such message in {}", entry.first, dbc));
   }
   std::set<std::pair<std::uint32_t, bool>> ids;
+  // Bitrates: the DBC's "Baudrate" and "BaudrateCANFD", else the fastest a bus can be (1 Mbit/s classical,
+  // 8 Mbit/s CAN FD data phase), so that only a load no bus can carry is refused.
+  const double nominal_bps = bitrate_of(*database_, "Baudrate", 1e6);
+  const double data_bps = bitrate_of(*database_, "BaudrateCANFD", 8e6);
+  double bus_load = 0.0;  // seconds of bus time per second
+  std::pair<double, std::string> largest{0.0, ""};
   for (const can::MessageCodec& mc : codec_->messages()) {
     const can::Message& m = mc.message();
     const auto over = config.messages.find(m.name());
@@ -46,6 +78,9 @@ OutputScheduler::OutputScheduler(const OutputConfig& config, std::shared_ptr<con
           fmt::format("{}: output message {} has no GenMsgCycleTime: set output.messages.{}.rate_hz", dbc,
                       m.name(), m.name()));
     s.period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
+    const double load = rate_hz * frame_time_s(m.length(), s.extended, fd_message, nominal_bps, data_bps);
+    bus_load += load;
+    largest = std::max(largest, std::pair<double, std::string>{load, m.name()});
     if (!ids.insert({s.id, s.extended}).second)
       throw ConfigError(fmt::format("{}: output message {} uses id 0x{:X}, already used by another output",
                                     dbc, m.name(), s.id));
@@ -65,6 +100,12 @@ OutputScheduler::OutputScheduler(const OutputConfig& config, std::shared_ptr<con
     messages_.push_back(std::move(s));
   }
   if (messages_.empty()) throw ConfigError(fmt::format("{}: no output message is enabled", dbc));
+  if (bus_load > 1.0) {
+    throw ConfigError(
+        fmt::format("output.messages.{}.rate_hz: the output messages need {:.0f} % of a {:.0f} bit/s bus "
+                    "({} alone {:.0f} %); lower the rates or disable messages",
+                    largest.second, bus_load * 100.0, nominal_bps, largest.second, largest.first * 100.0));
+  }
 }
 
 void OutputScheduler::emit(Scheduled& m, std::int64_t slot_ns, const Solution& s, const OutputDiagnostics& d,

@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
+
+#include "navgw/gateway/output.hpp"
+#include "navgw/tools/dbc_commands.hpp"
 
 namespace navgw::gw {
 namespace {
@@ -105,9 +110,11 @@ TEST(Config, InputOnAnUndeclaredBusIsAnError) {
 }
 
 TEST(Config, OutOfRangeLatitudeAndWrongTypesAreErrors) {
-  EXPECT_NE(error_of(replace(base_config(), "latitude_deg = 45.0", "latitude_deg = 95.0"))
-                .find("must be within [-90, 90]"),
-            std::string::npos);
+  EXPECT_EQ(error_of(replace(base_config(), "latitude_deg = 45.0", "latitude_deg = 95.0")),
+            "/cfg/test.toml:4:16: init.latitude_deg: must be within (-90, 90)");
+  // At the pole the heading is undefined: 90 itself is refused.
+  EXPECT_EQ(error_of(replace(base_config(), "latitude_deg = 45.0", "latitude_deg = -90")),
+            "/cfg/test.toml:4:16: init.latitude_deg: must be within (-90, 90)");
   EXPECT_NE(error_of(replace(base_config(), "height_m = 250.0", "height_m = \"high\""))
                 .find("expected a number, found a string"),
             std::string::npos);
@@ -239,6 +246,172 @@ TEST(Config, BusesAreARequiredArrayOfTables) {
             ": (top level): missing required [[bus]] array of tables");
   EXPECT_EQ(error_of("bus = []\n"), "/cfg/test.toml:1:7: bus: expected one or more [[bus]] tables");
   EXPECT_EQ(error_of("bus = [1]\n"), "/cfg/test.toml:1:8: bus: expected [[bus]] tables");
+}
+
+// Absurd values are refused with their key path (issue #16 item 5).
+TEST(ConfigBounds, HeadingAndAnglesWithinOneTurn) {
+  EXPECT_EQ(error_of(replace(base_config(), "heading_deg = 0.0", "heading_deg = 400")),
+            "/cfg/test.toml:7:15: init.heading_deg: must be within [-360, 360]");
+  EXPECT_EQ(error_of(replace(base_config(), "heading_deg = 0.0", "heading_deg = -360")), "");
+  EXPECT_EQ(error_of(replace(base_config(), "track_rear_m = 1.6",
+                             "track_rear_m = 1.6\nimu_mounting_deg = [0, 0, 720]")),
+            "/cfg/test.toml:13:20: vehicle.imu_mounting_deg: each angle must be within [-360, 360]");
+}
+
+TEST(ConfigBounds, WheelScalesAndRadiusArePositiveAndPlausible) {
+  const auto with = [](const std::string& line) {
+    return error_of(replace(base_config(), "track_rear_m = 1.6", "track_rear_m = 1.6\n" + line));
+  };
+  EXPECT_EQ(with("wheel_scale = [1, 1, 0, 1]"),
+            "/cfg/test.toml:13:15: vehicle.wheel_scale: wheel_scale[2] must be within (0, 2], found 0");
+  EXPECT_EQ(with("wheel_scale = [1, -1, 1, 1]"),
+            "/cfg/test.toml:13:15: vehicle.wheel_scale: wheel_scale[1] must be within (0, 2], found -1");
+  EXPECT_EQ(with("wheel_scale = [1.02, 0.98, 1, 1]"), "");
+  EXPECT_EQ(with("wheel_radius_m = 0"),
+            "/cfg/test.toml:13:18: vehicle.wheel_radius_m: must be positive, found 0");
+  EXPECT_EQ(with("wheel_radius_m = -0.3"),
+            "/cfg/test.toml:13:18: vehicle.wheel_radius_m: must be positive, found -0.3");
+  EXPECT_EQ(with("wheel_radius_m = 30"), "/cfg/test.toml:13:18: vehicle.wheel_radius_m: must be at most 2 m");
+}
+
+TEST(ConfigBounds, OneSignalOnTwoWheelsIsAnError) {
+  const std::string text = replace(base_config(), "rear_right = \"WHEEL_SPEEDS.WHEEL_SPEED_RR\"",
+                                   "rear_right = \"WHEEL_SPEEDS.WHEEL_SPEED_RL\"");
+  EXPECT_EQ(error_of(text),
+            "/cfg/test.toml:23:14: inputs.wheels.rear_right: WHEEL_SPEEDS.WHEEL_SPEED_RL is already "
+            "inputs.wheels.rear_left");
+  // The sign does not make it another measurement.
+  EXPECT_NE(error_of(replace(text, "rear_right = \"WHEEL", "rear_right = \"-WHEEL")).find("is already"),
+            std::string::npos);
+}
+
+TEST(ConfigBounds, TimeoutsAndIntervalsWithinADay) {
+  const auto with = [](const std::string& line) {
+    return error_of(base_config() + "\n[health]\n" + line + "\n");
+  };
+  EXPECT_EQ(with("log_interval_s = 86401"),
+            "/cfg/test.toml:35:18: health.log_interval_s: must be at most a day (86400 s)");
+  EXPECT_EQ(with("log_interval_s = 86400"), "");
+  EXPECT_EQ(with("watchdog_interval_s = 1e9"),
+            "/cfg/test.toml:35:23: health.watchdog_interval_s: must be at most a day (86400 s)");
+  EXPECT_EQ(with("timeout_cycles = 1e6"),
+            "/cfg/test.toml:35:18: health.timeout_cycles: must be at most 1000 cycles");
+  // A count: whole and bounded (1e300 was cast to an integer: undefined behaviour).
+  EXPECT_EQ(
+      with("invalid_after = 1e300"),
+      "/cfg/test.toml:35:17: health.invalid_after: must be a whole number of frames 1..1000, found 1e+300");
+  EXPECT_EQ(
+      with("invalid_after = 2.5"),
+      "/cfg/test.toml:35:17: health.invalid_after: must be a whole number of frames 1..1000, found 2.5");
+}
+
+TEST(ConfigBounds, SingularSoftIronMatrixAndDeclinationAreRefused) {
+  const std::string mag =
+      base_config() +
+      "\n[inputs.magnetometer]\nbus = \"vehicle\"\nx = \"MAG.X\"\ny = \"MAG.Y\"\nz = \"MAG.Z\"\n";
+  EXPECT_EQ(
+      error_of(mag + "soft_iron = [0, 0, 0, 0, 0, 0, 0, 0, 0]\n"),
+      "/cfg/test.toml:39:13: inputs.magnetometer.soft_iron: is singular (determinant 0): it would lose the "
+      "heading");
+  // Rank 2 (the third row the sum of the others), at a scale of 1e-3 (a matrix in other units).
+  EXPECT_NE(error_of(mag + "soft_iron = [1e-3, 0, 0, 0, 1e-3, 0, 1e-3, 1e-3, 0]\n").find("is singular"),
+            std::string::npos);
+  EXPECT_EQ(error_of(mag + "soft_iron = [1e-3, 0, 0, 0, 1e-3, 0, 0, 0, 1e-3]\n"), "");
+  EXPECT_EQ(error_of(mag + "declination_deg = 200\n"),
+            "/cfg/test.toml:39:19: inputs.magnetometer.declination_deg: must be within [-180, 180]");
+}
+
+TEST(ConfigBounds, OutputRateWithinWhatABusCanCarry) {
+  const auto with = [](const std::string& rate) {
+    return error_of(base_config() + "\n[output.messages.NAV_STATUS]\nrate_hz = " + rate + "\n");
+  };
+  EXPECT_EQ(with("1e9"),
+            "/cfg/test.toml:35:11: output.messages.NAV_STATUS.rate_hz: must be at most 18181 Hz (a 1-byte "
+            "frame back "
+            "to back on a 1 Mbit/s bus)");
+  EXPECT_EQ(with("100"), "");
+}
+
+TEST(ConfigBounds, OutputSchedulerRefusesABusLoadAbove100Percent) {
+  const std::string dbc = std::string(NAVGW_SOURCE_DIR) + "/dbc/nav_output.dbc";
+  OutputConfig oc;
+  oc.dbc = dbc;
+  // The shipped rates fit a 1 Mbit/s bus.
+  EXPECT_NO_THROW(OutputScheduler(oc, load_dbc_or_throw(dbc)));
+  // 8-byte classic frames are at least 111 bits: 10 kHz of one is 111 % of 1 Mbit/s.
+  oc.messages["NAV_STATUS"].rate_hz = 10000.0;
+  try {
+    OutputScheduler scheduler(oc, load_dbc_or_throw(dbc));
+    ADD_FAILURE() << "10 kHz of NAV_STATUS accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("output.messages.NAV_STATUS.rate_hz: the output messages need ", 0),
+              0U)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("of a 1000000 bit/s bus (NAV_STATUS alone"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(ConfigBounds, ConfigFileIsBoundedAndADirectoryIsAnError) {
+  const std::filesystem::path dir = std::filesystem::path(NAVGW_TEST_OUTPUT_DIR) / "config_bounds";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto load_error = [](const std::filesystem::path& file) {
+    try {
+      (void)load_config(file);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(load_error(dir), dir.string() + ": is a directory");
+  EXPECT_EQ(load_error("/dev/zero"), "/dev/zero: is longer than the limit of 1048576 bytes");
+  const std::filesystem::path big = dir / "big.toml";
+  std::ofstream(big) << base_config() << "# " << std::string(kMaxTomlFileBytes, 'x') << "\n";
+  EXPECT_EQ(load_error(big).rfind(big.string() + ": is ", 0), 0U);
+  EXPECT_NE(load_error(big).find("bytes, above the limit of 1048576 bytes"), std::string::npos);
+}
+
+TEST(ConfigBounds, DeeplyDottedKeysAreRefusedBeforeTomlppRecurses) {
+  // A table header of 100,000 dotted keys overflowed the stack inside toml++.
+  std::string header = "[a";
+  for (int i = 0; i < 100000; ++i)
+    header += ".a";
+  EXPECT_EQ(error_of(base_config() + header + "]\n"),
+            "/cfg/test.toml:33:2: a dotted key of more than 64 keys (navgw's limit)");
+  // The same in a key before '=', and with quoted keys and blanks between them.
+  std::string key = "x";
+  for (int i = 0; i < 64; ++i)
+    key += i % 2 == 0 ? " . \"q.q\"" : ".y";
+  EXPECT_EQ(error_of(key + " = 1\n" + base_config()),
+            "/cfg/test.toml:1:1: a dotted key of more than 64 keys (navgw's limit)");
+  // Dots in strings, comments and numbers are not keys.
+  EXPECT_EQ(error_of(base_config() + "# " + std::string(200, '.') + "\n"), "");
+  EXPECT_NE(error_of("s = \"" + std::string(200, '.') + "\"\n" + base_config()).find("s: unknown key"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("s = \"\"\"\n" + std::string(200, '.') + "\"\"\"\n" + base_config()).find("s: unknown key"),
+      std::string::npos);
+}
+
+// The config fuzzer's corpus (seeds and every input it ever found): each file is a Config or a ConfigError.
+TEST(ConfigFuzzCorpus, EveryInputLoadsOrIsAConfigError) {
+  std::size_t files = 0;
+  std::size_t loaded = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(NAVGW_SOURCE_DIR) /
+                                                               "gateway/fuzz/corpus/config")) {
+    SCOPED_TRACE(entry.path().string());
+    std::string text = read_toml_file(entry.path());
+    try {
+      (void)parse_config(text, entry.path());
+      ++loaded;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(entry.path().string() + ":", 0), 0U) << e.what();
+    }
+    ++files;
+  }
+  EXPECT_GE(files, 10U);  // the seeds committed with the target
+  EXPECT_GE(loaded, 2U);  // minimal.toml, vehicle_sensors.toml
 }
 
 }  // namespace
