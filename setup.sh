@@ -87,16 +87,20 @@ run_tests() {
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build/asan --output-on-failure -j "$jobs" -L unit --timeout 900
   step "fuzzers (clang libFuzzer), ${NAVGW_FUZZ_SECONDS:-20} s each"
-  fuzzers="fuzz_dbc_parser fuzz_candump_reader"
+  # module/target: each target's seed corpus is <module>/fuzz/corpus/<name without fuzz_, up to its first _>.
+  fuzzers="can_protocol/fuzz_dbc_parser can_protocol/fuzz_candump_reader gateway/fuzz_config_loader
+    tools/fuzz_column_expression"
   cmake -S "$root" -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
     -DNAVGW_BUILD_FUZZERS=ON -DNAVGW_BUILD_TESTS=OFF -DNAVGW_BUILD_BENCHMARKS=OFF >build/fuzz.configure.log 2>&1 \
     || { cat build/fuzz.configure.log; exit 1; }
   # shellcheck disable=SC2086
-  cmake --build build/fuzz -j "$jobs" --target $fuzzers
-  for name in $fuzzers; do
+  cmake --build build/fuzz -j "$jobs" --target $(for f in $fuzzers; do printf '%s ' "${f#*/}"; done)
+  for entry in $fuzzers; do
+    module=${entry%%/*}
+    name=${entry#*/}
     fuzzer=$(find build/fuzz -type f -name "$name" -perm -u+x | head -n 1)
     corpus=${name#fuzz_}
-    corpus_seed="$root/can_protocol/fuzz/corpus/${corpus%%_*}"
+    corpus_seed="$root/$module/fuzz/corpus/${corpus%%_*}"
     work="build/fuzz/corpus-$name"
     mkdir -p "$work"
     step "fuzzing $name"

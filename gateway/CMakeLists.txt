@@ -34,3 +34,7 @@ if(NAVGW_BUILD_TESTS)
       tests/solution_decoder_test.cpp
     LIBS navgw::gateway navgw::tools)
 endif()
+
+if(NAVGW_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

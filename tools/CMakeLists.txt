@@ -54,3 +54,7 @@ if(NAVGW_BUILD_TESTS)
   add_dependencies(tools_tests navgw)
   target_compile_definitions(tools_tests PRIVATE NAVGW_BINARY="$<TARGET_FILE:navgw>")
 endif()
+
+if(NAVGW_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
