@@ -106,7 +106,14 @@ class ColumnExpression::Parser {
       }
     }
   }
+  // Every nesting (a sign, a parenthesis, a function's argument) passes through factor(): its depth bounds
+  // the recursion, so that a deeply nested text is an error instead of a stack overflow.
   void factor() {
+    if (++nesting_ > kMaxNesting) fail(fmt::format("nested more than {} levels deep", kMaxNesting));
+    signed_primary();
+    --nesting_;
+  }
+  void signed_primary() {
     if (accept('-')) {
       factor();
       emit(OpCode::kNegate);
@@ -204,6 +211,7 @@ class ColumnExpression::Parser {
   std::span<const std::string> columns_;
   std::vector<Op>& program_;
   std::size_t pos_ = 0;
+  std::size_t nesting_ = 0;
 };
 
 ColumnExpression::ColumnExpression(std::string_view text, std::span<const std::string> columns)

@@ -137,6 +137,51 @@ TEST(ColumnExpression, RejectsMalformedTextWithThePosition) {
   EXPECT_NE(message(deep).find("nested more than"), std::string::npos);
 }
 
+// The expression fuzzer's corpus (seeds and every input it ever found): each parses or is rejected.
+TEST(ColumnExpressionFuzzCorpus, EveryInputParsesOrIsRejected) {
+  const std::vector<std::string> cols{"t", "x", "y", "speed_mps"};
+  std::size_t files = 0;
+  std::size_t parsed = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(NAVGW_SOURCE_DIR) /
+                                                               "tools/fuzz/corpus/column")) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    try {
+      const ColumnExpression e(text, cols);
+      ++parsed;
+    } catch (const std::invalid_argument&) {
+    }
+    ++files;
+  }
+  EXPECT_GE(files, 10U);
+  EXPECT_GE(parsed, 5U);  // the seeds but the four nested too deep and the malformed one
+}
+
+TEST(ColumnExpression, NestingIsBoundedInsteadOfOverflowingTheStack) {
+  const std::vector<std::string> cols{"t", "wx"};
+  const auto message = [&](const std::string& text) {
+    try {
+      ColumnExpression e(text, cols);
+    } catch (const std::invalid_argument& ex) {
+      return std::string(ex.what());
+    }
+    return std::string();
+  };
+  const std::size_t limit = ColumnExpression::kMaxNesting;
+  // At the limit: parsed (parentheses and signs need no evaluation stack).
+  EXPECT_EQ(message(std::string(limit - 1, '(') + "wx" + std::string(limit - 1, ')')), "");
+  EXPECT_EQ(message(std::string(limit - 1, '-') + "wx"), "");
+  // 30,000 deep (a SIGSEGV before the bound): an error at the first level too many.
+  EXPECT_EQ(message(std::string(30000, '(') + "wx" + std::string(30000, ')')),
+            "position 257: nested more than 256 levels deep");
+  EXPECT_EQ(message(std::string(30000, '-') + "wx"), "position 257: nested more than 256 levels deep");
+  std::string calls;
+  for (int i = 0; i < 30000; ++i)
+    calls += "sin(";
+  EXPECT_EQ(message(calls + "wx" + std::string(30000, ')')),
+            "position 1025: nested more than 256 levels deep");
+}
+
 TEST(ColumnExpression, DdtIsACentralDifferenceOneSidedAtTheEnds) {
   const std::vector<std::string> cols{"t", "alt"};
   const ColumnExpression e("ddt(alt)", cols);

@@ -50,6 +50,9 @@ class ColumnExpression {
   [[nodiscard]] const std::vector<std::size_t>& columns_used() const noexcept { return columns_used_; }
 
   static constexpr std::size_t kMaxStack = 32;
+  // The deepest nesting of signs, parentheses and function calls the parser accepts (each level is a
+  // few stack frames of the recursive descent).
+  static constexpr std::size_t kMaxNesting = 256;
 
  private:
   enum class OpCode : std::uint8_t {
