@@ -15,6 +15,7 @@
 
 #include "navgw/can/codec.hpp"
 #include "navgw/can/e2e_dbc.hpp"
+#include "navgw/can/file_input.hpp"
 #include "navgw/cli/cli.hpp"
 #include "navgw/tools/dbc_commands.hpp"
 
@@ -89,11 +90,16 @@ void run_decode(const DecodeArgs& a) {
     std::ios::sync_with_stdio(false);
     summary = decode_log(std::cin, "<stdin>", decoder, stdout, stderr, flush_each_line);
   } else {
-    std::ifstream in(log, std::ios::binary);
-    if (!in) throw CliError(fmt::format("cannot open log '{}'", log));
+    std::ifstream in;
+    const std::string error = can::open_input(in, log);
+    if (!error.empty()) throw CliError(fmt::format("{}: {}", log, error));
     summary = decode_log(in, log, decoder, stdout, stderr, flush_each_line);
   }
   if (!a.quiet) fmt::print(stderr, "navgw dbc decode: {}\n", format_summary(summary));
+  // An input of which nothing decoded is a wrong file (or DBC), not an empty result: a script must see it.
+  if (summary.decoded == 0)
+    throw CliError(
+        fmt::format("{}: no line was usable ({})", log == "-" ? "<stdin>" : log, format_summary(summary)));
 }
 
 }  // namespace

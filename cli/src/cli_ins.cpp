@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "navgw/can/file_input.hpp"
 #include "navgw/cli/cli.hpp"
 #include "navgw/tools/ins_offline.hpp"
 
@@ -26,8 +27,9 @@ struct InsArgs {
 void run_ins(const InsArgs& a) {
   const nav::NavState init = parse_ins_init(a.init);
   const InsMechanization mechanization = *parse_mechanization(a.mechanization);  // CLI::IsMember checked it
-  std::ifstream imu(a.imu);
-  if (!imu) throw CliError(fmt::format("{}: cannot open for reading", a.imu));
+  std::ifstream imu;
+  const std::string error = can::open_input(imu, a.imu);
+  if (!error.empty()) throw CliError(fmt::format("{}: {}", a.imu, error));
   std::ofstream out(a.out);
   if (!out) throw CliError(fmt::format("{}: cannot open for writing", a.out));
   InsRunSummary summary;

@@ -13,6 +13,7 @@
 
 #include "navgw/can/codec.hpp"
 #include "navgw/can/e2e_dbc.hpp"
+#include "navgw/can/file_input.hpp"
 #include "navgw/cli/cli.hpp"
 #include "navgw/tools/dbc_commands.hpp"
 #include "navgw/tools/evaluate.hpp"
@@ -90,8 +91,8 @@ void run_encode(const EncodeArgs& a) {
   const can::Codec codec(load_dbc_or_throw(a.dbc));
   std::ifstream file;
   if (a.csv != "-") {
-    file.open(a.csv, std::ios::binary);
-    if (!file) throw CliError(fmt::format("{}: cannot open the file", a.csv));
+    const std::string error = can::open_input(file, a.csv);
+    if (!error.empty()) throw CliError(fmt::format("{}: {}", a.csv, error));
   }
   Output out(a.out);
   const EncodeCsvStats stats = encode_csv(codec, o, a.csv == "-" ? std::cin : file, out.stream());
@@ -112,8 +113,8 @@ void run_merge(const MergeArgs& a) {
       inputs.push_back({a.inputs[i], &std::cin});
       continue;
     }
-    files[i].open(a.inputs[i], std::ios::binary);
-    if (!files[i]) throw CliError(fmt::format("{}: cannot open the file", a.inputs[i]));
+    const std::string error = can::open_input(files[i], a.inputs[i]);
+    if (!error.empty()) throw CliError(fmt::format("{}: {}", a.inputs[i], error));
     inputs.push_back({a.inputs[i], &files[i]});
   }
   Output out(a.out);

@@ -58,6 +58,12 @@ void add_replay_commands(CLI::App& app) {
     if (r.truth) fmt::print("{}\n", describe(*r.truth));
     for (const auto& f : r.files)
       fmt::print("wrote {}\n", f.string());
+    // No frame the configuration uses: the wrong log, interface or DBC, not a navigation result.
+    if (c.accepted == 0) {
+      throw CliError(fmt::format(
+          "{}: no line was usable ({} frames: {}, {} on other interfaces, {} bad log lines)", o.log.string(),
+          r.log_records, describe_frame_use(c), r.other_interface, r.bad_log_lines));
+    }
   });
 }
 

@@ -79,11 +79,12 @@ std::string encoded_baro_log(const std::string& dir, bool e2e) {
   return log;
 }
 
-std::string replay_console(const std::string& dir, const std::string& log) {
+// The console of `navgw replay` on `log`, which must exit with `status` (1: no frame was usable).
+std::string replay_console(const std::string& dir, const std::string& log, int status = 0) {
   const std::string console = dir + "/replay.out";
   EXPECT_EQ(run_shell(navgw() + " replay --config '" + kSensorsConfig + "' '" + log + "' --out '" + dir +
                       "/replay' > '" + console + "' 2>&1"),
-            0)
+            status)
       << read_file(console);
   return read_file(console);
 }
@@ -107,9 +108,11 @@ TEST(EncodeCli, WithoutE2eAProtectedMessageWarnsAndIsRejected) {
   const std::string log = encoded_baro_log(dir, false);
   EXPECT_NE(read_file(dir + "/encode.err").find("BARO is E2E protected"), std::string::npos)
       << read_file(dir + "/encode.err");
-  const std::string console = replay_console(dir, log);
+  // Every frame fails its checksum: nothing was usable, which the replay reports with exit status 1.
+  const std::string console = replay_console(dir, log, 1);
   EXPECT_EQ(count_before(console, "checksum"), 20) << console;
   EXPECT_EQ(count_before(console, "used"), 0) << console;
+  EXPECT_NE(console.find(log + ": no line was usable"), std::string::npos) << console;
 }
 
 TEST(EncodeCli, CounterBeyondTheAliveRangeIsAnError) {
@@ -151,6 +154,72 @@ TEST(ReplayCli, ConsoleAndSummaryJsonCountTheUnusedFramesAlike) {
   EXPECT_EQ(json_integer(summary, "unknown_id"), 1) << summary;
   EXPECT_EQ(json_integer(summary, "unmapped"), 3) << summary;
   EXPECT_EQ(json_integer(summary, "other_interface"), 1) << summary;
+}
+
+// Bounded input (issue #16 item 5): what the binary says and returns for inputs that used to hang, crash or
+// pass as empty.
+TEST(BoundedInputCli, DevZeroAsADbcEndsQuicklyWithAnError) {
+  const std::string dir = test_dir("bounded_dev_zero");
+  // `navgw dbc lint /dev/zero` grew memory without bound.
+  EXPECT_EQ(run_shell(navgw() + " dbc lint /dev/zero > '" + dir + "/lint.err' 2>&1"), 1);
+  EXPECT_NE(
+      read_file(dir + "/lint.err").find("/dev/zero: error: cannot read the file: is longer than the limit"),
+      std::string::npos)
+      << read_file(dir + "/lint.err");
+  // dbc = "/dev/zero" in a configuration: the replay stops at the start with the configuration's exit status.
+  std::string config = read_file(kSensorsConfig);
+  config.replace(config.find("../../dbc/vehicle_sensors.dbc"),
+                 std::string("../../dbc/vehicle_sensors.dbc").size(), "/dev/zero");
+  config.replace(config.find("../../dbc/nav_output.dbc"), std::string("../../dbc/nav_output.dbc").size(),
+                 kSource + "/dbc/nav_output.dbc");
+  std::ofstream(dir + "/zero.toml") << config;
+  std::ofstream(dir + "/empty.log") << "";
+  EXPECT_EQ(run_shell(navgw() + " replay --config '" + dir + "/zero.toml' '" + dir + "/empty.log' --out '" +
+                      dir + "/replay' > '" + dir + "/replay.err' 2>&1"),
+            2)
+      << read_file(dir + "/replay.err");
+  EXPECT_NE(
+      read_file(dir + "/replay.err").find("/dev/zero: error: cannot read the file: is longer than the limit"),
+      std::string::npos)
+      << read_file(dir + "/replay.err");
+}
+
+TEST(BoundedInputCli, ADirectoryAsAnInputFileIsAnErrorNamingIt) {
+  const std::string dir = test_dir("bounded_directory");
+  const auto fails_naming = [&](const std::string& args, int status, const std::string& expected) {
+    const std::string err = dir + "/err";
+    EXPECT_EQ(run_shell(navgw() + " " + args + " > '" + err + "' 2>&1"), status) << args << "\n"
+                                                                                 << read_file(err);
+    EXPECT_NE(read_file(err).find(expected), std::string::npos) << args << "\n" << read_file(err);
+  };
+  const std::string directory = dir + ": is a directory";
+  fails_naming("replay --config '" + dir + "' '" + dir + "'", 2, directory);
+  fails_naming("replay --config '" + kSensorsConfig + "' '" + dir + "' --out '" + dir + "/out'", 1,
+               directory);
+  fails_naming("dbc decode '" + kSensorsDbc + "' '" + dir + "'", 1, directory);
+  fails_naming("dbc lint '" + dir + "'", 1, dir + ": error: cannot read the file: is a directory");
+  fails_naming("log merge '" + dir + "' -o '" + dir + "/merged.log'", 1, directory);
+}
+
+TEST(BoundedInputCli, AReplayOrDecodeWithNoUsableLineExitsNonZero) {
+  // GIVEN a log of lines that are no frames, and one of frames no DBC knows
+  const std::string dir = test_dir("bounded_unusable");
+  std::ofstream(dir + "/garbage.log") << "hello\nworld\n";
+  std::ofstream(dir + "/unknown.log") << "(1700000000.000000) can0 7FF#00\n(1700000000.010000) can0 7FF#00\n";
+  for (const std::string name : {"garbage", "unknown"}) {
+    const std::string log = dir + "/" + name + ".log";
+    // WHEN each is replayed and decoded, THEN both exit 1 and say so
+    EXPECT_EQ(run_shell(navgw() + " replay --config '" + kSensorsConfig + "' '" + log + "' --out '" + dir +
+                        "/replay' > '" + dir + "/replay.out' 2>&1"),
+              1);
+    EXPECT_NE(read_file(dir + "/replay.out").find(log + ": no line was usable"), std::string::npos)
+        << read_file(dir + "/replay.out");
+    EXPECT_EQ(run_shell(navgw() + " dbc decode '" + kSensorsDbc + "' '" + log + "' > '" + dir +
+                        "/decode.out' 2>&1"),
+              1);
+    EXPECT_NE(read_file(dir + "/decode.out").find(log + ": no line was usable"), std::string::npos)
+        << read_file(dir + "/decode.out");
+  }
 }
 
 TEST(DataFiles, BuildTreeThenInstallation) {

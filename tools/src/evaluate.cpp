@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "navgw/can/candump.hpp"
+#include "navgw/can/file_input.hpp"
 #include "navgw/tools/dbc_commands.hpp"
 #include "navgw/tools/replay_files.hpp"
 #include "navgw/tools/trajectory_io.hpp"
@@ -15,8 +16,9 @@ namespace navgw::gw {
 namespace {
 
 std::ifstream open_log(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open the log", path.string()));
+  std::ifstream in;
+  const std::string error = can::open_input(in, path);
+  if (!error.empty()) throw std::runtime_error(fmt::format("{}: {}", path.string(), error));
   return in;
 }
 

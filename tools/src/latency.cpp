@@ -14,6 +14,7 @@
 
 #include "navgw/can/candump.hpp"
 #include "navgw/can/dbc_parser.hpp"
+#include "navgw/can/file_input.hpp"
 #include "navgw/tools/input_error.hpp"
 
 namespace navgw::gw {
@@ -115,8 +116,8 @@ CaptureLatency measure_capture_latency(const CaptureLatencyOptions& options) {
   std::ifstream file;
   std::istream* in = &std::cin;
   if (options.capture != "-") {
-    file.open(options.capture, std::ios::binary);
-    if (!file) throw InputError(fmt::format("{}: cannot open the file", options.capture));
+    const std::string error = can::open_input(file, options.capture);
+    if (!error.empty()) throw InputError(fmt::format("{}: {}", options.capture, error));
     in = &file;
   }
   can::CandumpReader reader(*in);

@@ -11,6 +11,7 @@
 #include <variant>
 
 #include "navgw/can/candump.hpp"
+#include "navgw/can/file_input.hpp"
 #include "navgw/tools/batch_worker.hpp"
 #include "navgw/tools/replay_files.hpp"
 #include "navgw/tools/trajectory_io.hpp"
@@ -49,8 +50,8 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   std::istream* in = &std::cin;
   std::uint64_t total_bytes = 0;
   if (options.log != "-") {
-    file.open(options.log, std::ios::binary);
-    if (!file) throw std::runtime_error(fmt::format("{}: cannot open the log", options.log.string()));
+    const std::string error = can::open_input(file, options.log);
+    if (!error.empty()) throw std::runtime_error(fmt::format("{}: {}", options.log.string(), error));
     in = &file;
     std::error_code ec;
     total_bytes = std::filesystem::file_size(options.log, ec);

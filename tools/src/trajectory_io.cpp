@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "navgw/can/candump.hpp"
+#include "navgw/can/file_input.hpp"
 #include "navgw/nav/rotation.hpp"
 #include "navgw/tools/text_escape.hpp"
 
@@ -310,10 +311,11 @@ TrajectoryLoad read_trajectory_csv(std::istream& in) {
 }
 
 TrajectoryLoad load_trajectory_csv(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::ifstream in;
+  std::string error = can::open_input(in, path);
+  if (!error.empty()) {
     TrajectoryLoad load;
-    load.error = TrajectoryReadError{0, 0, "cannot open the file"};
+    load.error = TrajectoryReadError{0, 0, std::move(error)};
     return load;
   }
   return read_trajectory_csv(in);
@@ -328,8 +330,8 @@ UtcOffset utc_offset_of_log(std::optional<double> first_frame_s) noexcept {
 
 std::optional<double> first_frame_time_s(const std::filesystem::path& path) {
   if (path == "-") return std::nullopt;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
+  std::ifstream in;
+  if (!can::open_input(in, path).empty()) return std::nullopt;  // run_replay reports it
   can::CandumpReader reader(in);
   can::CandumpRecord r;
   for (can::ReadResult res; (res = reader.next(r)) != can::ReadResult::kEnd;)

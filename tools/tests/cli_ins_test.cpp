@@ -244,7 +244,8 @@ TEST(InsCliEndToEnd, BadInputFailsWithTheLineNumberAndLeavesNoOutput) {
   EXPECT_NE(run_binary("ins --imu '" + dir + "/missing.csv' --init 0,51,0,10,0,0,0,0,0,0 --out '" + out + "'",
                        dir + "/stderr.txt"),
             0);
-  EXPECT_NE(read_file(dir + "/stderr.txt").find("missing.csv: cannot open for reading"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/stderr.txt").find("missing.csv: cannot open: No such file or directory"),
+            std::string::npos);
 }
 
 }  // namespace
