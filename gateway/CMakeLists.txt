@@ -2,6 +2,7 @@
 # state file, daemon). The navigator factory is the only code that turns the configuration into the
 # navigators' configurations.
 add_library(navgw_gateway
+  src/atomic_file.cpp
   src/socketcan_port.cpp
   src/fake_port.cpp
   src/toml_reader.cpp
@@ -25,6 +26,7 @@ target_compile_definitions(navgw_gateway PUBLIC BOOST_ASIO_NO_DEPRECATED)
 if(NAVGW_BUILD_TESTS)
   navgw_add_gtest(gateway_tests
     SOURCES
+      tests/atomic_file_test.cpp
       tests/fake_port_test.cpp
       tests/state_file_test.cpp
       tests/toml_reader_test.cpp
