@@ -26,7 +26,12 @@ void add_run_commands(CLI::App& app) {
     }
     RunOptions options;
     if (*duration > 0) options.duration_s = *duration;
-    const int status = run_daemon(std::move(config), options);
+    int status = 0;
+    try {
+      status = run_daemon(std::move(config), options);
+    } catch (const ConfigError& e) {  // found at start: an output id, an unwritable init.state_file
+      throw CliError(e.what(), 2);
+    }
     if (status != 0) throw CliError("the gateway stopped with errors", status);
   });
 }

@@ -288,6 +288,9 @@ Config parse_config(std::string_view text, const std::filesystem::path& file) {
       if (c.init.heading_sigma_deg > 180.0) t->fail_at("heading_sigma_deg", "must be within (0, 180]");
     }
     if (t->has("state_file")) c.init.state_file = t->path_value("state_file");
+    c.init.state_write_interval_s = t->opt_positive("state_write_interval_s", 60.0);
+    if (c.init.state_write_interval_s > 86400.0)
+      t->fail_at("state_write_interval_s", "must be within (0, 86400] s");
     if (c.init.source == InitSource::kStored && !c.init.state_file)
       t->fail_here("source = \"stored\" needs a state_file");
     t->finish();

@@ -14,6 +14,8 @@
 #include <cmath>
 #include <csignal>
 #include <ctime>
+#include <exception>
+#include <functional>
 #include <memory>
 #include <numbers>
 #include <vector>
@@ -73,6 +75,8 @@ std::optional<std::chrono::microseconds> watchdog_interval(double configured_s,
 int run_daemon(Config config, const RunOptions& options) {
   for (const std::string& w : apply_stored_state(config))
     spdlog::warn("{}", w);
+  // An unwritable state path is a configuration error, found now rather than at the first write.
+  if (config.init.state_file) check_state_file_writable(*config.init.state_file);
   Pipeline pipeline(config);
   for (const std::string& w : pipeline.warnings())
     spdlog::warn("{}", w);
@@ -165,6 +169,33 @@ int run_daemon(Config config, const RunOptions& options) {
     });
   };
   if (watchdog) watchdog_tick();
+
+  // The state file, periodically and at shutdown, from storable solutions only (state_file.hpp): a crash,
+  // a watchdog abort or a power loss loses at most one interval. A failed write is logged once, and its
+  // recovery, and the gateway goes on: the previous file stays whole.
+  bool state_write_failing = false;
+  const auto store_state = [&] {
+    if (!config.init.state_file || !storable(pipeline.solution())) return;
+    try {
+      write_state(*config.init.state_file, pipeline.solution());
+      if (state_write_failing) spdlog::info("{}: state file written again", config.init.state_file->string());
+      state_write_failing = false;
+    } catch (const std::exception& e) {
+      if (!state_write_failing) spdlog::warn("state file not written: {}", e.what());
+      state_write_failing = true;
+    }
+  };
+  boost::asio::steady_timer state_timer(io);
+  std::function<void()> state_tick = [&] {
+    state_timer.expires_after(std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(config.init.state_write_interval_s)));
+    state_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (ec || stopping) return;
+      store_state();
+      state_tick();
+    });
+  };
+  if (config.init.state_file) state_tick();
   sd_notify(0, "READY=1");
   spdlog::info("navgw running on {} bus(es); output on {}", ports.size(), out_port.interface_name());
 
@@ -177,6 +208,7 @@ int run_daemon(Config config, const RunOptions& options) {
     slot_timer.cancel();
     log_timer.cancel();
     watchdog_timer.cancel();
+    state_timer.cancel();
     stop_timer.cancel();
     signals.cancel();
     for (auto& p : ports)
@@ -197,9 +229,7 @@ int run_daemon(Config config, const RunOptions& options) {
   io.run();
   spdlog::info("{}", counters_line(pipeline, ports));
   spdlog::info("{}", solution_line(pipeline.solution()));
-  if (config.init.state_file && pipeline.solution().mode != NavMode::kInitialising) {
-    write_state(*config.init.state_file, pipeline.solution());
-  }
+  store_state();
   return 0;
 }
 

@@ -153,6 +153,19 @@ TEST(Config, HeadingSigmaDefaultsToTwoDegreesAndIsBounded) {
   EXPECT_NE(e.find("init.heading_sigma_deg: must be within (0, 180]"), std::string::npos) << e;
 }
 
+TEST(Config, TheStateFileIsWrittenEveryMinuteUnlessConfiguredOtherwiseWithinADay) {
+  EXPECT_EQ(parse_config(base_config(), "/cfg/test.toml").init.state_write_interval_s, 60.0);
+  const auto with = [](const std::string& value) {
+    return replace(base_config(), "heading_deg = 0.0",
+                   "heading_deg = 0.0\nstate_write_interval_s = " + value);
+  };
+  EXPECT_EQ(parse_config(with("5"), "/cfg/test.toml").init.state_write_interval_s, 5.0);
+  for (const char* bad : {"0", "-1", "86401"}) {
+    const std::string e = error_of(with(bad));
+    EXPECT_NE(e.find("init.state_write_interval_s"), std::string::npos) << bad << ": " << e;
+  }
+}
+
 TEST(Config, DeadReckoningNeedsWheelsAndAHeadingRateSource) {
   const std::string no_rate = replace(
       base_config(),

@@ -168,6 +168,8 @@ struct InitConfig {
   double heading_sigma_deg = 2.0;
   bool heading_configured = true;  // false: source = "gnss" without heading_deg (heading from the sensors)
   std::optional<std::filesystem::path> state_file;
+  // `navgw run` writes the state file this often (s) and at shutdown, each time from a storable solution.
+  double state_write_interval_s = 60.0;
   StoredCalibration calibration;  // from the state file, when [init] source = "stored"
 };
 

@@ -1,11 +1,16 @@
 // The last solution, persisted across restarts ([init] source = "stored"): position and heading, and the
 // calibration the filter had learned (odometer scale factor, IMU mounting yaw, gyro biases) when it was
-// valid, written atomically (temporary file + rename) as a small TOML file. Read back, the pose must be
-// within its bounds (else the file is refused); each calibration value must lie within a sanity bound
-// (kCalibrationBounds), else that value alone is ignored with a warning: a corrupted or implausible
-// calibration must not steer the next drive, and must not stop it either.
+// valid, as a small TOML file. `navgw run` writes it every init.state_write_interval_s and at shutdown,
+// each time only from a solution worth storing (storable()), through AtomicFile (temporary file, fsync,
+// rename, fsync of the directory): killed or powered off at any instant, the file is the previous state or
+// the new one, whole; its last line marks it complete. Read back, the pose must lie within kPoseBounds; each
+// calibration value within its sanity bound (kCalibrationBounds), else that value alone is ignored with a
+// warning. A state file that cannot be used at all (missing values, empty, truncated, not TOML, implausible,
+// unreadable) never stops the gateway: apply_stored_state() reports why and the configured [init] pose is
+// used.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -35,14 +40,42 @@ struct CalibrationBounds {
 };
 inline constexpr CalibrationBounds kCalibrationBounds{};
 
-// nullopt if the file does not exist; throws ConfigError if it exists but is malformed or its pose is out
-// of bounds.
+// The pose a state file may hold: a latitude of +-90 deg (the poles, where heading is undefined) or
+// beyond, a height outside the inhabited -1 km .. 20 km, or a heading beyond +-360 deg is a fault.
+struct PoseBounds {
+  double latitude_deg = 90.0;    // exclusive
+  double longitude_deg = 180.0;  // inclusive
+  double height_min_m = -1000.0;
+  double height_max_m = 20000.0;
+  double heading_deg = 360.0;  // inclusive
+};
+inline constexpr PoseBounds kPoseBounds{};
+
+// A state file is a few hundred bytes; anything larger than this is not one (and is not read into memory).
+inline constexpr std::uintmax_t kMaxStateFileBytes = 64 * 1024;
+
+// nullopt if the file does not exist; throws ConfigError "FILE: reason" if it exists but cannot be read,
+// is not a regular file, is larger than kMaxStateFileBytes, is empty, lacks the end line write_state()
+// ends it with (truncated), is not TOML (FILE:LINE:COLUMN), or a pose value is missing, not finite or
+// outside kPoseBounds.
 [[nodiscard]] std::optional<StoredState> read_state(const std::filesystem::path& file);
-// Throws std::system_error on I/O failure.
+
+// Whether `solution` may become the next start: a navigating or dead-reckoning mode, position and heading
+// valid, no numerical fault, and a pose read_state() accepts. Never an invalid, initialising or aligning
+// solution: a run that ends invalid leaves the last good state in place.
+[[nodiscard]] bool storable(const Solution& solution) noexcept;
+
+// Writes the state atomically (AtomicFile). Throws std::system_error naming the file on I/O failure.
 void write_state(const std::filesystem::path& file, const Solution& solution);
+
+// At start, before anything is written: throws ConfigError "init.state_file = \"FILE\": reason" if the
+// state file cannot be written (its directory missing or not writable, the path a directory).
+void check_state_file_writable(const std::filesystem::path& file);
+
 // For source = "stored": replaces the initial pose with the stored one and sets the stored calibration
-// when the file exists; without it the configured pose is used. Returns the warnings about ignored
-// calibration values.
+// when the file exists and is usable; without it the configured pose is used. Returns the warnings: each
+// calibration value ignored, and a file that could not be used at all (its name, the reason, and that the
+// configured [init] pose is used instead). Never throws for the file's content or readability.
 [[nodiscard]] std::vector<std::string> apply_stored_state(Config& config);
 
 }  // namespace navgw::gw
