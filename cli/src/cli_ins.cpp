@@ -7,10 +7,11 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "navgw/cli/cli.hpp"
+#include "navgw/gateway/atomic_file.hpp"
 #include "navgw/tools/ins_offline.hpp"
 
 namespace navgw::gw {
@@ -28,20 +29,14 @@ void run_ins(const InsArgs& a) {
   const InsMechanization mechanization = *parse_mechanization(a.mechanization);  // CLI::IsMember checked it
   std::ifstream imu(a.imu);
   if (!imu) throw CliError(fmt::format("{}: cannot open for reading", a.imu));
-  std::ofstream out(a.out);
-  if (!out) throw CliError(fmt::format("{}: cannot open for writing", a.out));
-  InsRunSummary summary;
-  try {
-    summary = run_offline_ins(imu, a.imu, init, mechanization, out);
-    out.close();
-    if (!out) throw CliError(fmt::format("{}: write failed", a.out));
-  } catch (const std::runtime_error&) {  // InputError from the samples, CliError from the write
-    // No half-written NAV.csv that a script could mistake for a result.
-    out.close();
-    std::error_code ignored;
-    std::filesystem::remove(a.out, ignored);
-    throw;
-  }
+  const std::vector<std::filesystem::path> output{a.out};
+  const std::vector<std::filesystem::path> input{a.imu};
+  refuse_overwriting_inputs(output, input);  // std::invalid_argument: main() reports it, exit status 1
+  // No half-written NAV.csv that a script could mistake for a result: an error in the samples leaves
+  // --out as it was (AtomicFile).
+  AtomicFile out(a.out);
+  const InsRunSummary summary = run_offline_ins(imu, a.imu, init, mechanization, out.stream());
+  out.commit();
   fmt::print(stderr, "navgw ins: {} samples, {} mechanization, final t {} s -> {}\n", summary.samples,
              mechanization_name(mechanization), summary.final_state.t_s, a.out);
 }

@@ -5,15 +5,18 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "navgw/can/codec.hpp"
 #include "navgw/can/e2e_dbc.hpp"
 #include "navgw/cli/cli.hpp"
+#include "navgw/gateway/atomic_file.hpp"
 #include "navgw/tools/dbc_commands.hpp"
 #include "navgw/tools/evaluate.hpp"
 #include "navgw/tools/log_tools.hpp"
@@ -52,24 +55,31 @@ struct MergeArgs {
   int subsecond_digits = 6;
 };
 
-// The output stream: the file `path` (created or truncated), or stdout for "" and "-".
+// The output stream: the file `path` as an AtomicFile (in place only once close() succeeds: an error
+// half-way leaves the file as it was), or stdout for "" and "-". An output that is one of `inputs` is
+// refused before anything is written.
 class Output {
  public:
-  explicit Output(const std::string& path) : path_(path) {
+  Output(const std::string& path, const std::vector<std::string>& inputs) {
     if (path.empty() || path == "-") return;
-    file_.open(path, std::ios::binary | std::ios::trunc);
-    if (!file_) throw CliError(fmt::format("{}: cannot create the file", path));
+    const std::vector<std::filesystem::path> output{path};
+    std::vector<std::filesystem::path> in;
+    for (const std::string& input : inputs)
+      if (input != "-") in.emplace_back(input);  // standard input is no file to overwrite
+    refuse_overwriting_inputs(output, in);       // std::invalid_argument: main() reports it, exit status 1
+    file_.emplace(path);
   }
-  std::ostream& stream() { return file_.is_open() ? static_cast<std::ostream&>(file_) : std::cout; }
+  std::ostream& stream() { return file_ ? file_->stream() : std::cout; }
   void close() {
-    stream().flush();
-    if (file_.is_open()) file_.close();
-    if (!stream()) throw CliError(fmt::format("{}: write error", path_.empty() ? "stdout" : path_));
+    if (file_) {
+      file_->commit();
+      return;
+    }
+    if (!std::cout.flush()) throw CliError("stdout: write error");
   }
 
  private:
-  std::string path_;
-  std::ofstream file_;
+  std::optional<AtomicFile> file_;
 };
 
 void run_encode(const EncodeArgs& a) {
@@ -93,7 +103,7 @@ void run_encode(const EncodeArgs& a) {
     file.open(a.csv, std::ios::binary);
     if (!file) throw CliError(fmt::format("{}: cannot open the file", a.csv));
   }
-  Output out(a.out);
+  Output out(a.out, {a.csv, a.dbc});
   const EncodeCsvStats stats = encode_csv(codec, o, a.csv == "-" ? std::cin : file, out.stream());
   out.close();
   if (stats.saturated > 0)
@@ -116,7 +126,8 @@ void run_merge(const MergeArgs& a) {
     if (!files[i]) throw CliError(fmt::format("{}: cannot open the file", a.inputs[i]));
     inputs.push_back({a.inputs[i], &files[i]});
   }
-  Output out(a.out);
+  check_merge_arguments(inputs, renames, a.subsecond_digits);  // before the output exists
+  Output out(a.out, a.inputs);
   const MergeStats stats = merge_logs(inputs, renames, out.stream(), a.subsecond_digits);
   out.close();
   for (const std::string& r : stats.unused_renames)

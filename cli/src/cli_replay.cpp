@@ -1,5 +1,11 @@
 // `navgw replay --config FILE LOG [--out DIR] [--truth TRUTH.csv] [--realtime]` (replay.hpp).
+// SIGINT and SIGTERM stop the replay at the next frame: its files are completed and summary.json says
+// "interrupted": true; the exit status is then the shell's 128 + signal (130, 143), as if the signal had
+// ended the process, so that scripts see an incomplete run.
 #include <unistd.h>
+
+#include <atomic>
+#include <csignal>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -13,6 +19,42 @@
 #include "navgw/tools/replay.hpp"
 
 namespace navgw::gw {
+namespace {
+
+// Written by the signal handler, read by the replay loop: lock-free atomics are async-signal-safe.
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free);
+
+extern "C" void request_stop(int signo) {
+  g_stop_signal.store(signo);
+  g_stop.store(true);
+}
+
+// SIGINT/SIGTERM -> request_stop() while it lives, the previous dispositions restored after. Without
+// SA_RESTART, so that a read of standard input that waits for data returns and the loop sees the request.
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = request_stop;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &previous_int_);
+    sigaction(SIGTERM, &sa, &previous_term_);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGINT, &previous_int_, nullptr);
+    sigaction(SIGTERM, &previous_term_, nullptr);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+
+ private:
+  struct sigaction previous_int_ {};
+  struct sigaction previous_term_ {};
+};
+
+}  // namespace
 
 void add_replay_commands(CLI::App& app) {
   auto config_path = std::make_shared<std::string>();
@@ -41,10 +83,14 @@ void add_replay_commands(CLI::App& app) {
     if (!truth->empty()) o.truth = *truth;
     o.progress = isatty(STDERR_FILENO) == 1 && o.log != "-";
     ReplayResult r;
-    try {
-      r = run_replay(config, o);
-    } catch (const ConfigError& e) {
-      throw CliError(e.what(), 2);
+    {
+      const StopOnSignals stop_on_signals;
+      o.stop = &g_stop;
+      try {
+        r = run_replay(config, o);
+      } catch (const ConfigError& e) {
+        throw CliError(e.what(), 2);
+      }
     }
     for (const std::string& m : r.bad_line_messages)
       fmt::print(stderr, "{}\n", m);
@@ -58,6 +104,14 @@ void add_replay_commands(CLI::App& app) {
     if (r.truth) fmt::print("{}\n", describe(*r.truth));
     for (const auto& f : r.files)
       fmt::print("wrote {}\n", f.string());
+    if (r.interrupted) {
+      const int signo = g_stop_signal.load();
+      throw CliError(
+          fmt::format("interrupted by signal {} ({}) after {} frames: the files are complete up to "
+                      "there, summary.json says \"interrupted\": true",
+                      signo, signo == SIGINT ? "SIGINT" : "SIGTERM", r.log_records),
+          128 + signo);
+    }
   });
 }
 

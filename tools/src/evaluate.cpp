@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <fstream>
 #include <stdexcept>
+#include <string_view>
+#include <vector>
 
 #include "navgw/can/candump.hpp"
+#include "navgw/gateway/atomic_file.hpp"
 #include "navgw/tools/dbc_commands.hpp"
 #include "navgw/tools/replay_files.hpp"
 #include "navgw/tools/trajectory_io.hpp"
@@ -48,6 +51,15 @@ double measure_offset_s(const std::filesystem::path& played, const std::filesyst
 }  // namespace
 
 EvaluateResult evaluate_nav_log(const EvaluateOptions& options) {
+  // Nothing is removed or written before the outputs are known not to be inputs.
+  std::vector<std::filesystem::path> outputs;
+  for (const std::string_view name : kReplayFileNames)
+    outputs.push_back(options.out_dir / name);
+  std::vector<std::filesystem::path> inputs{options.capture, options.dbc};
+  if (options.truth) inputs.push_back(*options.truth);
+  if (options.align_to) inputs.push_back(*options.align_to);
+  refuse_overwriting_inputs(outputs, inputs);
+
   EvaluateResult result;
   SolutionDecoder decoder(load_dbc_or_throw(options.dbc.string()));
   result.time_offset_s =
@@ -59,6 +71,7 @@ EvaluateResult evaluate_nav_log(const EvaluateOptions& options) {
     if (!t.ok()) throw std::runtime_error(t.error->to_string(options.truth->string()));
     truth = std::move(t.points);
   }
+  remove_previous_run(options.out_dir, {});
   ReplayFilesOptions fo;
   fo.directory = options.out_dir;
   fo.name = options.capture.stem().string();

@@ -309,8 +309,8 @@ InterfaceRename parse_interface_rename(std::string_view text) {
   return r;
 }
 
-MergeStats merge_logs(std::span<const MergeInput> inputs, std::span<const InterfaceRename> renames,
-                      std::ostream& out, int subsecond_digits) {
+void check_merge_arguments(std::span<const MergeInput> inputs, std::span<const InterfaceRename> renames,
+                           int subsecond_digits) {
   if (subsecond_digits < 0 || subsecond_digits > 9) throw InputError("--subsecond-digits: 0 to 9");
   for (const InterfaceRename& r : renames) {
     if (!r.input.empty() &&
@@ -318,6 +318,11 @@ MergeStats merge_logs(std::span<const MergeInput> inputs, std::span<const Interf
       throw InputError(
           fmt::format("--rename {}:{}={}: no input is named '{}'", r.input, r.from, r.to, r.input));
   }
+}
+
+MergeStats merge_logs(std::span<const MergeInput> inputs, std::span<const InterfaceRename> renames,
+                      std::ostream& out, int subsecond_digits) {
+  check_merge_arguments(inputs, renames, subsecond_digits);
 
   struct Source {
     std::unique_ptr<can::CandumpReader> reader;

@@ -2,15 +2,19 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <future>
 #include <iostream>
+#include <string_view>
 #include <thread>
 #include <variant>
 
 #include "navgw/can/candump.hpp"
+#include "navgw/gateway/atomic_file.hpp"
 #include "navgw/tools/batch_worker.hpp"
 #include "navgw/tools/replay_files.hpp"
 #include "navgw/tools/trajectory_io.hpp"
@@ -21,6 +25,7 @@ namespace {
 constexpr std::size_t kMaxReportedBadLines = 20;
 // Items per hand-over to the file writer: ~1 MB, a few hundred handovers an hour of 200 Hz drive.
 constexpr std::size_t kWriterBatch = 2048;
+constexpr std::chrono::milliseconds kStopPoll{50};
 
 // What the replay hands to the file writer, in the order it happened.
 struct OutputFrame {
@@ -44,6 +49,19 @@ void draw_progress(std::uint64_t bytes, std::uint64_t total, std::uint64_t recor
 ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   Pipeline pipeline(config);
+  const auto stopped = [&options] {
+    return options.stop != nullptr && options.stop->load(std::memory_order_relaxed);
+  };
+
+  // Nothing is removed or written before the outputs are known not to be inputs.
+  constexpr std::array<std::string_view, 1> kNavLogName{"nav.log"};
+  std::vector<std::filesystem::path> outputs{options.out_dir / kNavLogName[0]};
+  for (const std::string_view name : kReplayFileNames)
+    outputs.push_back(options.out_dir / name);
+  std::vector<std::filesystem::path> inputs{config.file};
+  if (options.log != "-") inputs.push_back(options.log);
+  if (options.truth) inputs.push_back(*options.truth);
+  refuse_overwriting_inputs(outputs, inputs);
 
   std::ifstream file;
   std::istream* in = &std::cin;
@@ -69,6 +87,7 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
         return std::move(t.points);
       });
   std::filesystem::create_directories(options.out_dir);
+  remove_previous_run(options.out_dir, kNavLogName);
   ReplayFilesOptions fo;
   fo.directory = options.out_dir;
   fo.name = config.file.stem().string();
@@ -78,10 +97,8 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
     if (!files) files.emplace(fo, truth.get());
   };
 
-  const std::filesystem::path nav_log = options.out_dir / "nav.log";
-  std::ofstream nav(nav_log, std::ios::trunc);
-  if (!nav) throw std::runtime_error(fmt::format("{}: cannot create", nav_log.string()));
-  can::CandumpWriter writer(nav);
+  AtomicFile nav(outputs[0]);
+  can::CandumpWriter writer(nav.stream());
   const std::string out_iface = pipeline.bus(pipeline.output_bus()).log_interface;
   can::CandumpRecord out_record;
   out_record.time = can::CandumpTime::kSeconds;
@@ -115,7 +132,7 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   const auto real_start = std::chrono::steady_clock::now();
   can::CandumpRecord rec;
   std::uint64_t next_progress = 0;
-  for (;;) {
+  while (!stopped()) {
     const can::ReadResult r = reader.next(rec);
     if (r == can::ReadResult::kEnd) break;
     if (r == can::ReadResult::kBadLine) {
@@ -139,7 +156,11 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
     }
     if (options.realtime) {
       if (!first_log_ns) first_log_ns = rec.t_ns;
-      std::this_thread::sleep_until(real_start + std::chrono::nanoseconds(rec.t_ns - *first_log_ns));
+      // In steps of at most 50 ms, so that a stop request ends a long pause of the log promptly.
+      const auto due = real_start + std::chrono::nanoseconds(rec.t_ns - *first_log_ns);
+      while (!stopped() && std::chrono::steady_clock::now() < due)
+        std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + kStopPoll));
+      if (stopped()) break;
     }
     pipeline.on_frame(*bus, can::TimedFrame{rec.t_ns, rec.frame}, sink);
     if (options.progress && result.log_records >= next_progress) {
@@ -153,9 +174,9 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
     fmt::print(stderr, "\n");
   }
+  // Also a read that a signal cut short (standard input) ended the loop: the request decides.
+  result.interrupted = stopped();
   file_writer.finish();
-  nav.flush();
-  if (!nav) throw std::runtime_error(fmt::format("{}: write failed", nav_log.string()));
 
   result.counters = pipeline.counters();
   result.bad_log_lines = reader.stats().bad_lines;
@@ -189,10 +210,12 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   si.log = options.log.string();
   si.config = config.file.string();
   si.truth = options.truth ? options.truth->string() : "";
+  si.interrupted = result.interrupted;
   open_files();  // a log without solutions
   files->finish(si, rc);
+  nav.commit();
   result.files = files->files();
-  result.files.insert(result.files.begin(), nav_log);
+  result.files.insert(result.files.begin(), nav.target());
   if (files->comparison() != nullptr) result.truth = files->comparison()->report();
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;

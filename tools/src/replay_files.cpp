@@ -25,29 +25,32 @@ std::optional<TruthComparison> comparison_of(std::optional<std::vector<Trajector
 
 }  // namespace
 
+void remove_previous_run(const std::filesystem::path& directory,
+                         std::span<const std::string_view> extra_names) {
+  for (const std::string_view name : kReplayFileNames)
+    remove_output(directory / name);
+  for (const std::string_view name : extra_names)
+    remove_output(directory / name);
+}
+
 ReplayFiles::ReplayFiles(ReplayFilesOptions options, std::optional<std::vector<TrajectoryPoint>> truth)
     : options_(with_directory(std::move(options))),
       comparison_(comparison_of(std::move(truth))),
       map_track_(options_.max_plot_points),
-      csv_file_(open("trajectory.csv")),
-      gpx_file_(open("trajectory.gpx")),
-      geojson_file_(open("trajectory.geojson")),
-      csv_(csv_file_),
-      gpx_(gpx_file_, options_.name, options_.utc_minus_t_s),
-      geojson_(geojson_file_, options_.name, options_.utc_minus_t_s) {}
+      csv_file_(path("trajectory.csv")),
+      gpx_file_(path("trajectory.gpx")),
+      geojson_file_(path("trajectory.geojson")),
+      csv_(csv_file_.stream()),
+      gpx_(gpx_file_.stream(), options_.name, options_.utc_minus_t_s),
+      geojson_(geojson_file_.stream(), options_.name, options_.utc_minus_t_s) {}
 
-std::ofstream ReplayFiles::open(const std::string& file_name) {
-  const std::filesystem::path path = options_.directory / file_name;
-  std::ofstream stream(path, std::ios::binary | std::ios::trunc);
-  if (!stream) throw std::runtime_error(fmt::format("{}: cannot create the file", path.string()));
-  files_.push_back(path);
-  return stream;
+std::filesystem::path ReplayFiles::path(std::string_view file_name) const {
+  return options_.directory / file_name;
 }
 
-void ReplayFiles::close(std::ofstream& stream, const std::string& file_name) {
-  stream.close();
-  if (!stream)
-    throw std::runtime_error(fmt::format("{}: write error", (options_.directory / file_name).string()));
+void ReplayFiles::commit(AtomicFile& file) {
+  file.commit();
+  files_.push_back(file.target());
 }
 
 void ReplayFiles::add(const Solution& solution) {
@@ -72,33 +75,33 @@ void ReplayFiles::add(const Solution& solution) {
 void ReplayFiles::finish(const SummaryInputs& inputs, const RunCounters& counters) {
   gpx_.finish();
   geojson_.finish();
-  close(csv_file_, "trajectory.csv");
-  close(gpx_file_, "trajectory.gpx");
-  close(geojson_file_, "trajectory.geojson");
+  commit(csv_file_);
+  commit(gpx_file_);
+  commit(geojson_file_);
 
   std::optional<TruthComparisonReport> report;
   if (comparison_) report = comparison_->report();
   {
-    std::ofstream summary = open("summary.json");
-    write_summary_json(summary, inputs, counters, tally_, report);
-    close(summary, "summary.json");
+    AtomicFile summary(path("summary.json"));
+    write_summary_json(summary.stream(), inputs, counters, tally_, report);
+    commit(summary);
   }
   {
-    std::ofstream map = open("trajectory.svg");
+    AtomicFile map(path("trajectory.svg"));
     const std::vector<TrajectoryPoint> track = map_track_.points();
     const std::span<const TrajectoryPoint> truth =
         comparison_ ? std::span<const TrajectoryPoint>(comparison_->truth())
                     : std::span<const TrajectoryPoint>();
-    write_map_svg(map, track, truth,
+    write_map_svg(map.stream(), track, truth,
                   fmt::format("{}: trajectory{}", options_.name, comparison_ ? " vs truth" : ""),
                   options_.max_plot_points);
-    close(map, "trajectory.svg");
+    commit(map);
   }
   if (comparison_) {
-    std::ofstream errors = open("errors.svg");
-    write_error_svg(errors, comparison_->samples(), fmt::format("{}: errors against truth", options_.name),
-                    options_.max_plot_points);
-    close(errors, "errors.svg");
+    AtomicFile errors(path("errors.svg"));
+    write_error_svg(errors.stream(), comparison_->samples(),
+                    fmt::format("{}: errors against truth", options_.name), options_.max_plot_points);
+    commit(errors);
   }
 }
 

@@ -29,6 +29,10 @@ class JsonEmitter {
     member(key);
     fmt::format_to(std::back_inserter(out_), "{}", value);
   }
+  void boolean(std::string_view key, bool value) {
+    member(key);
+    append(value ? "true" : "false");
+  }
   // Fixed decimals; JSON has no NaN or infinity, so those are null.
   void number(std::string_view key, double value, int decimals) {
     member(key);
@@ -149,6 +153,7 @@ void write_summary_json(std::ostream& out, const SummaryInputs& inputs, const Ru
   JsonEmitter j(buffer);
   j.begin_object();
   j.string("generator", inputs.generator);
+  j.boolean("interrupted", inputs.interrupted);
 
   j.begin_object("input");
   j.string("log", inputs.log);

@@ -88,6 +88,31 @@ TEST(ReplayFiles, WritesEveryFileFromOneSolutionStream) {
   EXPECT_NE(test::parse_xml(slurp(dir / "errors.svg")).find_id("horizontal-error-0"), nullptr);
 }
 
+TEST(ReplayFiles, WithoutFinishNoFileAppearsUnderItsName) {
+  // GIVEN a directory with a previous run's files and one of another program
+  const std::filesystem::path dir = std::filesystem::path(NAVGW_TEST_OUTPUT_DIR) / "replay_files_unfinished";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (const std::string_view name : kReplayFileNames)
+    std::ofstream(dir / name) << "previous run";
+  std::ofstream(dir / "notes.txt") << "mine";
+  // WHEN a run starts by removing the previous run's files, and stops (an exception) before finish()
+  remove_previous_run(dir, {});
+  {
+    ReplayFilesOptions options;
+    options.directory = dir;
+    ReplayFiles files(options, std::nullopt);
+    Solution s;
+    s.mode = NavMode::kNavigating;
+    s.valid = kPositionValid;
+    files.add(s);
+    EXPECT_TRUE(files.files().empty());
+  }
+  // THEN only the other program's file is left: no trajectory cut short, no summary of the previous run
+  EXPECT_EQ(std::vector<std::filesystem::path>(std::filesystem::directory_iterator(dir), {}),
+            std::vector<std::filesystem::path>{dir / "notes.txt"});
+}
+
 TEST(ReplayFiles, NamesTheDirectoryItCannotCreate) {
   ReplayFilesOptions options;
   options.directory = "/proc/navgw-cannot-create";

@@ -86,6 +86,11 @@ TEST(SummaryJson, IsValidJsonWithTheFrameCountsAndTotals) {
   const test::Json j = test::parse_json(summary_text(in, example_counters(), tally, std::nullopt));
 
   EXPECT_EQ(j["generator"].string, "navgw 0.1.0");
+  ASSERT_EQ(j["interrupted"].type, test::Json::Type::kBool);
+  EXPECT_FALSE(j["interrupted"].boolean);
+  in.interrupted = true;
+  EXPECT_TRUE(
+      test::parse_json(summary_text(in, example_counters(), tally, std::nullopt))["interrupted"].boolean);
   EXPECT_EQ(j["input"]["log"].string, "can.log");
   EXPECT_EQ(j["input"]["truth"].string, "");
   EXPECT_NEAR(j["time"]["frames_span_s"].number, 60.0, 1e-6);

@@ -92,6 +92,11 @@ struct MergeStats {
   std::vector<std::string> unused_renames;  // renames whose interface never appeared, as given
 };
 
+// The checks merge_logs() makes before it reads or writes anything, for a caller to make before it opens
+// the output: `subsecond_digits` within 0..9, every rename's INPUT one of the inputs. Throws InputError.
+void check_merge_arguments(std::span<const MergeInput> inputs, std::span<const InterfaceRename> renames,
+                           int subsecond_digits);
+
 // `subsecond_digits`: 6 (candump's) or up to 9 to keep finer timestamps.
 MergeStats merge_logs(std::span<const MergeInput> inputs, std::span<const InterfaceRename> renames,
                       std::ostream& out, int subsecond_digits = 6);

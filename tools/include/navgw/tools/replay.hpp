@@ -1,8 +1,14 @@
 // `navgw replay`: the live pipeline (pipeline.hpp) run on a candump log, as fast as possible (time from the
 // log) or in real time. Writes, into the output directory, nav.log (the output frames, candump -L, on the
 // output bus's log interface name) and the files of replay_files.hpp (trajectories, summary.json, plots).
+// Before it writes, it refuses an output that is one of its inputs (the log, the truth, the configuration)
+// and removes the files a previous run left in the directory; every file is an AtomicFile, so that under
+// its name it is complete or absent, also when the process is killed. A stop request (ReplayOptions::stop,
+// set by the CLI's SIGINT/SIGTERM handler) ends the reading at the next frame: the files are completed
+// as at the end of the log, and summary.json says "interrupted": true.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -21,6 +27,8 @@ struct ReplayOptions {
   std::optional<std::filesystem::path> truth;
   bool realtime = false;
   bool progress = false;  // a progress bar on stderr (the CLI enables it on a terminal)
+  // When set and true, the replay stops reading (checked before every frame and during --realtime waits).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct ReplayResult {
@@ -33,9 +41,11 @@ struct ReplayResult {
   std::optional<TruthComparisonReport> truth;
   std::vector<std::filesystem::path> files;
   std::vector<std::string> bad_line_messages;  // the first few, "log:line:column: reason"
+  bool interrupted = false;                    // stopped by ReplayOptions::stop before the log's end
 };
 
-// Throws ConfigError for a bad configuration, std::runtime_error for unreadable inputs.
+// Throws ConfigError for a bad configuration, std::runtime_error for unreadable inputs,
+// std::invalid_argument for an output that is an input, std::system_error for files it cannot write.
 [[nodiscard]] ReplayResult run_replay(const Config& config, const ReplayOptions& options);
 
 }  // namespace navgw::gw

@@ -8,16 +8,21 @@
 //   errors.svg                                           at finish(), with a truth: errors against time
 // Memory: the truth, its error samples (one per compared solution) and at most max_plot_points solution
 // points for the map; the trajectory files are never held.
+// Every file is an AtomicFile (gateway's atomic_file.hpp): under its name it is complete or absent. The
+// trajectory files appear at finish(); without finish() (an exception, the process killed) none does.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <filesystem>
-#include <fstream>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "navgw/fusion/solution.hpp"
+#include "navgw/gateway/atomic_file.hpp"
 #include "navgw/tools/plots.hpp"
 #include "navgw/tools/summary.hpp"
 #include "navgw/tools/trajectory_io.hpp"
@@ -32,6 +37,16 @@ struct ReplayFilesOptions {
   std::size_t max_plot_points = kMaxPlotPoints;
 };
 
+// The names ReplayFiles may write in its directory, errors.svg included (only with a truth).
+inline constexpr std::array<std::string_view, 6> kReplayFileNames{
+    "trajectory.csv", "trajectory.gpx", "trajectory.geojson", "summary.json", "trajectory.svg", "errors.svg"};
+
+// Before a run into `directory`: removes the files of kReplayFileNames and `extra_names` that a previous
+// run left there (with the temporaries of one that was killed), so that the directory never mixes two
+// runs. Throws std::system_error naming the file that could not be removed.
+void remove_previous_run(const std::filesystem::path& directory,
+                         std::span<const std::string_view> extra_names);
+
 class ReplayFiles {
  public:
   // Creates the directory and opens the trajectory files; throws std::runtime_error naming the path if
@@ -40,29 +55,29 @@ class ReplayFiles {
 
   void add(const Solution& solution);
 
-  // Completes the trajectory files and writes summary.json and the plots. Throws std::runtime_error
-  // naming the file if any could not be written completely. Call once.
+  // Completes the trajectory files (the GPX and GeoJSON documents closed) and writes summary.json and the
+  // plots. Throws std::system_error naming the file if any could not be written completely. Call once.
   void finish(const SummaryInputs& inputs, const RunCounters& counters);
 
   [[nodiscard]] const SolutionTally& tally() const noexcept { return tally_; }
   [[nodiscard]] const TruthComparison* comparison() const noexcept {
     return comparison_ ? &*comparison_ : nullptr;
   }
-  // Every file written so far (all of them after finish()).
+  // Every file put in place (all of them after finish()).
   [[nodiscard]] const std::vector<std::filesystem::path>& files() const noexcept { return files_; }
 
  private:
-  std::ofstream open(const std::string& file_name);
-  void close(std::ofstream& stream, const std::string& file_name);
+  [[nodiscard]] std::filesystem::path path(std::string_view file_name) const;
+  void commit(AtomicFile& file);
 
   ReplayFilesOptions options_;
   std::optional<TruthComparison> comparison_;
   SolutionTally tally_;
   TrackDecimator map_track_;
   std::vector<std::filesystem::path> files_;
-  std::ofstream csv_file_;
-  std::ofstream gpx_file_;
-  std::ofstream geojson_file_;
+  AtomicFile csv_file_;
+  AtomicFile gpx_file_;
+  AtomicFile geojson_file_;
   TrajectoryCsvWriter csv_;
   GpxWriter gpx_;
   GeoJsonWriter geojson_;

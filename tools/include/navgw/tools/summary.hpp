@@ -5,6 +5,7 @@
 // and degrees to 1e-4, seconds to 1e-6; NaN and infinity as null; strings escaped):
 // {
 //   "generator": "navgw 0.1.0",                                        (SummaryInputs::generator)
+//   "interrupted": false,                            (true: stopped by a signal before the input's end)
 //   "input": {"log": "...", "config": "...", "truth": "..."},          (empty strings: not used)
 //   "time": {"first_frame_s", "last_frame_s", "frames_span_s", "first_solution_s", "last_solution_s",
 //            "duration_s"},                                            (duration: of the solutions)
@@ -106,6 +107,7 @@ struct SummaryInputs {
   std::string log;                  // input log (replay) or interface list (live)
   std::string config;               // configuration file
   std::string truth;                // reference trajectory file, empty without one
+  bool interrupted = false;         // the run was stopped (a signal) before the end of its input
 };
 
 void write_summary_json(std::ostream& out, const SummaryInputs& inputs, const RunCounters& counters,
