@@ -2,7 +2,7 @@
 // real time, `navgw run` navigates from it and sends its frames on the same bus, candump records the bus.
 // The capture is then checked against `navgw replay` of the same log (run in-process here) and against
 // what was injected: sensor dropout, corrupted and short frames, the interface going down, a flood of
-// foreign ids, a malformed configuration.
+// foreign ids, a malformed configuration, a corrupt state file.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -24,6 +24,7 @@
 #include "navgw/can/e2e_dbc.hpp"
 #include "navgw/gateway/config.hpp"
 #include "navgw/gateway/solution_decoder.hpp"
+#include "navgw/gateway/state_file.hpp"
 #include "navgw/nav/earth.hpp"
 #include "navgw/tools/dbc_commands.hpp"
 #include "navgw/tools/replay.hpp"
@@ -663,6 +664,43 @@ TEST(GatewayVcan, AMalformedConfigurationIsAClearErrorAndANonZeroExit) {
   EXPECT_EQ(status, 2) << read_file(err);
   EXPECT_NE(read_file(err).find("health.timeout_cycle"), std::string::npos) << read_file(err);
   EXPECT_NE(read_file(err).find("bad.toml:"), std::string::npos) << read_file(err);
+}
+
+// GIVEN [init] source = "stored" and a state file with latitude 95 (implausible), written every second,
+// WHEN navgw runs on the drive THEN it warns naming the file and the reason, starts from the configured
+// pose and runs to the end (status 0); while it runs the file becomes the current state (copied 8 s into
+// the run, mid-drive), and after it the state of the end of the drive.
+TEST(GatewayVcan, ACorruptStateFileDoesNotStopTheGatewayWhichRewritesItWhileRunning) {
+  const Drive drive = simulate();
+  std::string text = read_file(dead_reckoning_config());
+  const std::string state = scratch("state.toml");
+  const std::string during = scratch("state_during.toml");
+  std::filesystem::remove(during);
+  EXPECT_EQ(replace_all(text, "source = \"config\"", "source = \"stored\""), 1U);
+  EXPECT_EQ(replace_all(text, "heading_deg = 90.0\n",
+                        "heading_deg = 90.0\nstate_file = \"" + state + "\"\nstate_write_interval_s = 1\n"),
+            1U);
+  const std::string config = scratch("stored.toml");
+  std::ofstream(config) << text;
+  std::ofstream(state) << "latitude_deg = 95.0\nlongitude_deg = 11.5\nheight_m = 500\nheading_deg = 0\n"
+                          "# end of the navgw state\n";
+  const LiveRun live =
+      run_live(drive.log, drive.duration_s, "sleep 8; cp '" + state + "' '" + during + "'", false, config);
+  ASSERT_EQ(live.status, 0) << read_file(live.run_log);
+  EXPECT_NE(
+      read_file(live.run_log)
+          .find("state file not used: " + state + ": stored state: 'latitude_deg' = 95 is outside (-90, 90)"),
+      std::string::npos)
+      << read_file(live.run_log);
+  for (const std::string& file : {during, state}) {
+    std::optional<gw::StoredState> s;
+    ASSERT_NO_THROW(s = gw::read_state(file)) << file;
+    ASSERT_TRUE(s.has_value()) << file;
+    // Munich, where the drive runs (within its 150 m)
+    EXPECT_NEAR(s->latitude_deg, 48.137154, 0.002) << file;
+    EXPECT_NEAR(s->longitude_deg, 11.576124, 0.003) << file;
+  }
+  EXPECT_NE(read_file(during), read_file(state)) << "the state of 8 s into the run is not the final one";
 }
 
 }  // namespace
