@@ -125,6 +125,11 @@ void remove_output(const std::filesystem::path& target) {
   std::error_code ec;
   std::filesystem::remove(target, ec);
   if (ec) throw std::system_error(ec, fmt::format("{}: cannot remove", target.string()));
+  remove_temporaries(target);
+}
+
+void remove_temporaries(const std::filesystem::path& target) {
+  std::error_code ec;
   const std::string prefix = "." + target.filename().string() + ".";
   std::filesystem::directory_iterator it(directory_of(target), ec);
   if (ec) return;  // no directory: nothing left behind in it

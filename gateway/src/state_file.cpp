@@ -142,7 +142,9 @@ void check_state_file_writable(const std::filesystem::path& file) {
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec)) refuse("is a directory");
   try {
-    // A temporary file beside it, removed again: the directory exists and takes new files.
+    // What a writer killed mid-write left (one per kill), then a temporary file beside it, removed
+    // again: the directory exists and takes new files.
+    remove_temporaries(file);
     const AtomicFile probe(file);
   } catch (const std::system_error& e) {
     refuse(fmt::format("cannot be written: {}", e.code().message()));

@@ -252,9 +252,15 @@ TEST(StateFile, OnlyAValidSolutionIsStored) {
 TEST(StateFile, AnUnwritablePathIsAConfigurationErrorNamingTheKey) {
   const std::filesystem::path dir = test_file("state_writable");
   std::filesystem::create_directories(dir);
-  // GIVEN a directory that takes files THEN no error, and nothing is left in it
+  // GIVEN a directory that takes files, with the temporary a writer killed mid-write left, THEN no error,
+  // and the state file and nothing else is left in it
+  std::ofstream(dir / "state.toml") << "kept";
+  std::ofstream(dir / ".state.toml.00000000deadbeef.tmp") << "latitude_deg = 1";
   EXPECT_NO_THROW(check_state_file_writable(dir / "state.toml"));
-  EXPECT_TRUE(std::filesystem::is_empty(dir));
+  EXPECT_EQ(std::vector<std::filesystem::path>(std::filesystem::directory_iterator(dir), {}),
+            std::vector<std::filesystem::path>{dir / "state.toml"});
+  EXPECT_EQ(slurp(dir / "state.toml"), "kept");
+  std::filesystem::remove(dir / "state.toml");
   // GIVEN a missing directory, or a directory at the path, THEN the key, the path and the reason
   for (const std::filesystem::path& bad : {dir / "missing" / "state.toml", dir}) {
     try {

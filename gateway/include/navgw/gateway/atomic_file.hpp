@@ -9,7 +9,7 @@
 // crash or a power loss the target is either the old file or the new one, whole. Without commit() the
 // destructor removes the temporary file: an error or an exception half-way leaves the target as it was.
 // A process killed outright (SIGKILL, power loss) leaves at most the temporary file behind;
-// remove_output() clears those too.
+// remove_temporaries() clears those.
 #pragma once
 
 #include <filesystem>
@@ -66,8 +66,10 @@ class AtomicFile {
   std::ostream stream_;
 };
 
-// Removes `target` and the temporary files AtomicFile left beside it when a process writing it was killed.
-// Missing files are not an error; throws std::system_error naming the file that could not be removed.
+// Removes the temporary files AtomicFile left beside `target` when a process writing it was killed.
+// Throws std::system_error naming the file that could not be removed.
+void remove_temporaries(const std::filesystem::path& target);
+// Removes `target` and its temporaries (remove_temporaries()). Missing files are not an error.
 void remove_output(const std::filesystem::path& target);
 
 // The first of `inputs` that is the same file as `output` (same device and inode: also through another

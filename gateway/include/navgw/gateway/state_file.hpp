@@ -68,8 +68,9 @@ inline constexpr std::uintmax_t kMaxStateFileBytes = 64 * 1024;
 // Writes the state atomically (AtomicFile). Throws std::system_error naming the file on I/O failure.
 void write_state(const std::filesystem::path& file, const Solution& solution);
 
-// At start, before anything is written: throws ConfigError "init.state_file = \"FILE\": reason" if the
-// state file cannot be written (its directory missing or not writable, the path a directory).
+// At start, before anything is written: removes the temporaries a killed writer left beside the state file
+// (AtomicFile), and throws ConfigError "init.state_file = \"FILE\": reason" if the state file cannot be
+// written (its directory missing or not writable, the path a directory).
 void check_state_file_writable(const std::filesystem::path& file);
 
 // For source = "stored": replaces the initial pose with the stored one and sets the stored calibration
