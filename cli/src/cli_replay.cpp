@@ -31,13 +31,14 @@ extern "C" void request_stop(int signo) {
   g_stop.store(true);
 }
 
-// SIGINT/SIGTERM -> request_stop() while it lives, the previous dispositions restored after. Without
-// SA_RESTART, so that a read of standard input that waits for data returns and the loop sees the request.
+// SIGINT/SIGTERM -> request_stop() while it lives, the previous dispositions restored after. SA_RESTART:
+// the replay polls the flag (also while it waits for standard input), no system call needs cutting short.
 class StopOnSignals {
  public:
   StopOnSignals() {
     struct sigaction sa {};
     sa.sa_handler = request_stop;
+    sa.sa_flags = SA_RESTART;
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, &previous_int_);
     sigaction(SIGTERM, &sa, &previous_term_);

@@ -2,13 +2,19 @@
 
 #include <fmt/format.h>
 
+#include <poll.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <future>
-#include <iostream>
+#include <istream>
+#include <streambuf>
 #include <string_view>
 #include <thread>
 #include <variant>
@@ -44,6 +50,36 @@ void draw_progress(std::uint64_t bytes, std::uint64_t total, std::uint64_t recor
              wall_s > 0 ? static_cast<double>(records) / wall_s / 1e6 : 0.0);
 }
 
+// Standard input as a stream that a stop request ends: it waits for data with poll(2) in steps of
+// kStopPoll and reports the end of input once stopped() (a blocking read would wait for the producer, and
+// libstdc++ retries a read that a signal interrupted).
+class StoppableInput : public std::streambuf {
+ public:
+  StoppableInput(int fd, std::function<bool()> stopped)
+      : fd_(fd), stopped_(std::move(stopped)), data_(kBytes) {}
+
+ protected:
+  int_type underflow() override {
+    for (;;) {
+      if (stopped_()) return traits_type::eof();
+      pollfd p{fd_, POLLIN, 0};
+      const int ready = ::poll(&p, 1, static_cast<int>(kStopPoll.count()));
+      if (ready == 0 || (ready < 0 && errno == EINTR)) continue;
+      const ssize_t n = ready < 0 ? -1 : ::read(fd_, data_.data(), data_.size());
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return traits_type::eof();  // end of input, or an error the reader reports as its end
+      setg(data_.data(), data_.data(), data_.data() + n);
+      return traits_type::to_int_type(data_[0]);
+    }
+  }
+
+ private:
+  static constexpr std::size_t kBytes = 64 * 1024;
+  int fd_;
+  std::function<bool()> stopped_;
+  std::vector<char> data_;
+};
+
 }  // namespace
 
 ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
@@ -64,7 +100,9 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   refuse_overwriting_inputs(outputs, inputs);
 
   std::ifstream file;
-  std::istream* in = &std::cin;
+  StoppableInput standard_input(STDIN_FILENO, stopped);
+  std::istream stdin_stream(&standard_input);
+  std::istream* in = &stdin_stream;
   std::uint64_t total_bytes = 0;
   if (options.log != "-") {
     file.open(options.log, std::ios::binary);
@@ -72,8 +110,6 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
     in = &file;
     std::error_code ec;
     total_bytes = std::filesystem::file_size(options.log, ec);
-  } else {
-    std::ios::sync_with_stdio(false);
   }
   can::CandumpReader reader(*in);
 
@@ -174,7 +210,7 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
     fmt::print(stderr, "\n");
   }
-  // Also a read that a signal cut short (standard input) ended the loop: the request decides.
+  // Also when the request ended standard input (StoppableInput): the request decides.
   result.interrupted = stopped();
   file_writer.finish();
 

@@ -50,10 +50,12 @@ std::vector<std::string> names_in(const std::filesystem::path& dir) {
   return names;
 }
 
-// Starts navgw with `args`, its stdout and stderr into `console`.
-pid_t start_navgw(const std::vector<std::string>& args, const std::filesystem::path& console) {
+// Starts navgw with `args`, its stdout and stderr into `console`, its stdin from `stdin_fd` if given.
+pid_t start_navgw(const std::vector<std::string>& args, const std::filesystem::path& console,
+                  int stdin_fd = -1) {
   const pid_t pid = ::fork();
   if (pid != 0) return pid;
+  if (stdin_fd >= 0) ::dup2(stdin_fd, STDIN_FILENO);
   const int fd = ::open(console.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   ::dup2(fd, STDOUT_FILENO);
   ::dup2(fd, STDERR_FILENO);
@@ -280,6 +282,44 @@ TEST(ReplaySignals, SigtermOrSigintMidRunCompletesEveryFileAndExitsNonZero) {
     EXPECT_GT(summary["solutions"]["count"].number, 0.0);
     EXPECT_GT(test::parse_xml(slurp(out / "trajectory.gpx")).find_all("trkpt").size(), 0U);
   }
+}
+
+TEST(ReplaySignals, ASignalEndsAReplayThatWaitsForStandardInput) {
+  const std::filesystem::path dir = test_dir("replay_stdin_sigterm");
+  simulate(dir, 20);
+  std::string head;
+  {
+    std::ifstream log(dir / "drive.log");
+    std::string line;
+    for (int i = 0; i < 5000 && std::getline(log, line); ++i)
+      head += line + "\n";
+  }
+  // GIVEN a replay of standard input from a producer that sent 5,000 frames and keeps the pipe open
+  int pipe_fds[2];
+  ASSERT_EQ(::pipe(pipe_fds), 0);
+  const pid_t pid = start_navgw({"replay", "--config", kSource + "/gateway/config/vehicle_sensors.toml", "-",
+                                 "--out", (dir / "out").string()},
+                                dir / "console.txt", pipe_fds[0]);
+  ::close(pipe_fds[0]);
+  const auto previous_sigpipe = std::signal(SIGPIPE, SIG_IGN);  // should navgw be gone already
+  ASSERT_EQ(::write(pipe_fds[1], head.data(), head.size()), static_cast<ssize_t>(head.size()));
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  // WHEN SIGTERM arrives while it waits for more
+  const auto sent = std::chrono::steady_clock::now();
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  const int status = wait_for(pid);
+  const double wait_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ::close(pipe_fds[1]);
+  std::signal(SIGPIPE, previous_sigpipe);
+  // THEN it ends at once (it polls the request every 50 ms), with 143 and complete files
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 143) << slurp(dir / "console.txt");
+  EXPECT_LT(wait_s, 2.0);
+  expect_complete_where_present(dir / "out");
+  const test::Json summary = test::parse_json(slurp(dir / "out" / "summary.json"));
+  EXPECT_TRUE(summary["interrupted"].boolean);
+  EXPECT_GT(summary["frames"]["input"].number, 0.0);
+  EXPECT_LE(summary["frames"]["input"].number, 5000.0);
 }
 
 TEST(ReplaySignals, ARerunRemovesThePreviousRunsFilesAndSigkillLeavesNoTruncatedFile) {

@@ -27,7 +27,8 @@ struct ReplayOptions {
   std::optional<std::filesystem::path> truth;
   bool realtime = false;
   bool progress = false;  // a progress bar on stderr (the CLI enables it on a terminal)
-  // When set and true, the replay stops reading (checked before every frame and during --realtime waits).
+  // When set and true, the replay stops reading (checked before every frame, during --realtime waits and
+  // every 50 ms while it waits for standard input).
   const std::atomic<bool>* stop = nullptr;
 };
 
