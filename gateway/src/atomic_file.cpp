@@ -29,11 +29,21 @@ std::filesystem::path directory_of(const std::filesystem::path& target) {
   throw std::system_error(error, std::generic_category(), what);
 }
 
-// Opens a new ".<name>.<16 hex digits>.tmp" beside `target`; sets `temporary` to its path.
+// Opens a new ".<name>.<16 hex digits>.tmp" beside `target` and sets `temporary` to its path; or, for a
+// target that is a stream (AtomicFile::direct()), opens the target itself and leaves `temporary` empty.
 int create_temporary(const std::filesystem::path& target, std::filesystem::path& temporary) {
   thread_local std::mt19937_64 random{std::random_device{}()};
   const std::string name = target.filename().string();
   if (name.empty() || name == "." || name == "..") fail(EISDIR, target.string());
+  struct stat existing {};
+  if (::stat(target.c_str(), &existing) == 0) {
+    if (S_ISDIR(existing.st_mode)) fail(EISDIR, target.string());
+    if (!S_ISREG(existing.st_mode)) {
+      const int fd = ::open(target.c_str(), O_WRONLY | O_CLOEXEC);
+      if (fd < 0) fail(errno, fmt::format("{}: cannot open for writing", target.string()));
+      return fd;
+    }
+  }
   for (int attempt = 0; attempt < kNameAttempts; ++attempt) {
     temporary = directory_of(target) / fmt::format(".{}.{:016x}.tmp", name, random());
     const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
@@ -87,7 +97,7 @@ void AtomicFile::discard() noexcept {
   if (fd_ < 0) return;
   ::close(fd_);
   fd_ = -1;
-  ::unlink(temporary_.c_str());
+  if (!direct()) ::unlink(temporary_.c_str());
 }
 
 void AtomicFile::commit() {
@@ -99,6 +109,10 @@ void AtomicFile::commit() {
   };
   errno = EIO;  // a stream that failed before (badbit) without a system error of its own
   if (!stream_.flush()) failed("write error");
+  if (direct()) {
+    if (::close(std::exchange(fd_, -1)) != 0) fail(errno, fmt::format("{}: close", target_.string()));
+    return;
+  }
   if (::fsync(fd_) != 0) failed("fsync");
   const int fd = std::exchange(fd_, -1);
   if (::close(fd) != 0) {

@@ -139,8 +139,6 @@ void check_state_file_writable(const std::filesystem::path& file) {
   const auto refuse = [&](const std::string& reason) {
     throw ConfigError(fmt::format("init.state_file = \"{}\": {}", file.string(), reason));
   };
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) refuse("is a directory");
   try {
     // What a writer killed mid-write left (one per kill), then a temporary file beside it, removed
     // again: the directory exists and takes new files.

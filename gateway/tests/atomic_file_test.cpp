@@ -98,6 +98,29 @@ TEST(AtomicFile, AMissingDirectoryIsAnErrorNamingTheTarget) {
   }
 }
 
+TEST(AtomicFile, AStreamTargetIsWrittenDirectlyAndADirectoryIsAnError) {
+  // GIVEN /dev/null, reached through a symbolic link as /dev/stdout would be
+  const std::filesystem::path dir = test_dir("atomic_stream");
+  std::filesystem::create_symlink("/dev/null", dir / "sink");
+  {
+    AtomicFile f(dir / "sink");
+    EXPECT_TRUE(f.direct());
+    f.stream() << "discarded\n";
+    f.commit();
+  }
+  // THEN the link and the device stay what they were, and nothing else appears
+  EXPECT_TRUE(std::filesystem::is_symlink(dir / "sink"));
+  EXPECT_TRUE(std::filesystem::is_character_file("/dev/null"));
+  EXPECT_EQ(names_in(dir), std::vector<std::string>{"sink"});
+  // AND a directory is no output
+  try {
+    AtomicFile f(dir);
+    FAIL() << "a directory accepted as an output";
+  } catch (const std::system_error& e) {
+    EXPECT_EQ(e.code(), std::errc::is_a_directory);
+  }
+}
+
 TEST(RemoveOutput, RemovesTheFileAndTheTemporariesAKilledWriterLeftButNothingElse) {
   const std::filesystem::path dir = test_dir("atomic_remove");
   for (const char* name : {"out.txt", ".out.txt.0123456789abcdef.tmp", ".out.txt.notmine.tmp", "out.txt.bak",

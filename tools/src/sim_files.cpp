@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <system_error>
 #include <utility>
 
 #include "navgw/nav/rotation.hpp"
@@ -10,11 +11,13 @@
 namespace navgw::gw {
 namespace {
 
-std::unique_ptr<std::ofstream> open_output(const std::string& path) {
+std::unique_ptr<AtomicFile> open_output(const std::string& path) {
   if (path.empty()) return nullptr;
-  auto out = std::make_unique<std::ofstream>(path);
-  if (!*out) throw InputError(fmt::format("{}: cannot open for writing", path));
-  return out;
+  try {
+    return std::make_unique<AtomicFile>(path);
+  } catch (const std::system_error& e) {
+    throw InputError(fmt::format("{}: cannot open for writing: {}", path, e.code().message()));
+  }
 }
 
 }  // namespace
@@ -24,9 +27,9 @@ SimFiles::SimFiles(SimFilePaths paths)
       log_(open_output(paths_.log)),
       truth_(open_output(paths_.truth)),
       signals_(open_output(paths_.signals)) {
-  if (log_) log_writer_.emplace(*log_);
-  if (truth_) truth_writer_.emplace(*truth_);
-  if (signals_) *signals_ << "t,message,signal,value\n";
+  if (log_) log_writer_.emplace(log_->stream());
+  if (truth_) truth_writer_.emplace(truth_->stream());
+  if (signals_) signals_->stream() << "t,message,signal,value\n";
 }
 
 void SimFiles::frame(std::int64_t t_ns, const can::Frame& frame) {
@@ -48,12 +51,12 @@ void SimFiles::truth(double t_s, const nav::VehicleTruth& truth) {
 }
 
 void SimFiles::value(double t_s, std::string_view message, std::string_view signal, double value) {
-  if (signals_) *signals_ << fmt::format("{},{},{},{}\n", t_s, message, signal, value);
+  if (signals_) signals_->stream() << fmt::format("{},{},{},{}\n", t_s, message, signal, value);
 }
 
 void SimFiles::finish() {
-  for (std::ofstream* f : {log_.get(), truth_.get(), signals_.get()}) {
-    if (f != nullptr && !f->flush()) throw InputError("write failed");
+  for (AtomicFile* f : {log_.get(), truth_.get(), signals_.get()}) {
+    if (f != nullptr) f->commit();
   }
 }
 

@@ -10,6 +10,9 @@
 // destructor removes the temporary file: an error or an exception half-way leaves the target as it was.
 // A process killed outright (SIGKILL, power loss) leaves at most the temporary file behind;
 // remove_temporaries() clears those.
+// A target that exists and is a stream rather than a regular file (/dev/null, a FIFO, a terminal, also
+// through a symbolic link such as /dev/stdout) cannot be replaced and must not be: it is written directly
+// (direct()), and commit() only flushes and closes it. A directory at the target is an error.
 #pragma once
 
 #include <filesystem>
@@ -22,8 +25,8 @@ namespace navgw::gw {
 
 class AtomicFile {
  public:
-  // Creates the temporary file in target's directory (which must exist). Throws std::system_error naming
-  // the target when it cannot.
+  // Creates the temporary file in target's directory (which must exist), or opens a stream target.
+  // Throws std::system_error naming the target when it cannot.
   explicit AtomicFile(std::filesystem::path target);
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
@@ -40,6 +43,7 @@ class AtomicFile {
 
   [[nodiscard]] const std::filesystem::path& target() const noexcept { return target_; }
   [[nodiscard]] const std::filesystem::path& temporary() const noexcept { return temporary_; }
+  [[nodiscard]] bool direct() const noexcept { return temporary_.empty(); }
 
  private:
   // An output buffer over the file descriptor (write(2) in 64 KiB blocks, EINTR retried).

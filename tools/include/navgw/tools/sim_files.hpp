@@ -2,17 +2,18 @@
 //   log      the frames as a candump -L log (seconds with 6 digits) on the interface named,
 //   truth    the truth rows in trajectory_io.hpp's trajectory.csv layout (Groves profile, with header),
 //   signals  "t,message,signal,value" rows of every value encoded, before quantization.
-// A file whose path is empty is not written.
+// A file whose path is empty is not written. Each is an AtomicFile (gateway's atomic_file.hpp): it appears
+// under its name at finish(), complete; a simulation that fails or is killed leaves no partial file.
 #pragma once
 
 #include <cstdint>
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 
 #include "navgw/can/candump.hpp"
+#include "navgw/gateway/atomic_file.hpp"
 #include "navgw/sim/frame_generator.hpp"
 #include "navgw/tools/trajectory_io.hpp"
 
@@ -27,8 +28,8 @@ struct SimFilePaths {
 
 class SimFiles final : public nav::FrameSink {
  public:
-  // Creates (or truncates) the files given, in the order log, truth, signals, and writes their headers.
-  // Throws InputError "PATH: cannot open for writing".
+  // Creates the temporaries of the files given, in the order log, truth, signals, and writes their
+  // headers. Throws InputError "PATH: cannot open for writing: reason".
   explicit SimFiles(SimFilePaths paths);
   SimFiles(const SimFiles&) = delete;  // the log records point at the interface name
   SimFiles& operator=(const SimFiles&) = delete;
@@ -38,7 +39,8 @@ class SimFiles final : public nav::FrameSink {
   void truth(double t_s, const nav::VehicleTruth& truth) override;
   void value(double t_s, std::string_view message, std::string_view signal, double value) override;
 
-  // Flushes the files; throws InputError "write failed" if a write to one of them failed.
+  // Puts the files in place (AtomicFile::commit); throws std::system_error naming the file that could not
+  // be written completely.
   void finish();
   [[nodiscard]] std::uint64_t truth_rows() const noexcept {
     return truth_writer_ ? truth_writer_->rows() : 0;
@@ -46,9 +48,9 @@ class SimFiles final : public nav::FrameSink {
 
  private:
   SimFilePaths paths_;
-  std::unique_ptr<std::ofstream> log_;
-  std::unique_ptr<std::ofstream> truth_;
-  std::unique_ptr<std::ofstream> signals_;
+  std::unique_ptr<AtomicFile> log_;
+  std::unique_ptr<AtomicFile> truth_;
+  std::unique_ptr<AtomicFile> signals_;
   std::optional<can::CandumpWriter> log_writer_;
   std::optional<TrajectoryCsvWriter> truth_writer_;
 };
