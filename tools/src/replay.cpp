@@ -123,18 +123,25 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
         return std::move(t.points);
       });
   std::filesystem::create_directories(options.out_dir);
-  remove_previous_run(options.out_dir, kNavLogName);
   ReplayFilesOptions fo;
   fo.directory = options.out_dir;
   fo.name = config.file.stem().string();
   fo.utc_minus_t_s = utc_offset_of_log(first_frame_time_s(options.log));
   std::optional<ReplayFiles> files;
+  std::optional<AtomicFile> nav;
+  std::optional<can::CandumpWriter> writer;
+  // Every file opens with the file writer's first item (or at the end, for a log without output), once
+  // the truth has loaded. Then the previous run's files go: a bad truth leaves them, and no file of this
+  // run is in place before the end, so that the directory never mixes the two.
   const auto open_files = [&] {
-    if (!files) files.emplace(fo, truth.get());
+    if (files) return;
+    std::optional<std::vector<TrajectoryPoint>> reference = truth.get();
+    remove_previous_run(options.out_dir, kNavLogName);
+    nav.emplace(outputs[0]);
+    writer.emplace(nav->stream());
+    files.emplace(fo, std::move(reference));
   };
 
-  AtomicFile nav(outputs[0]);
-  can::CandumpWriter writer(nav.stream());
   const std::string out_iface = pipeline.bus(pipeline.output_bus()).log_interface;
   can::CandumpRecord out_record;
   out_record.time = can::CandumpTime::kSeconds;
@@ -142,15 +149,15 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   // Files are formatted and written on the worker's thread, in the order the pipeline produced them.
   BatchWorker<WriterItem> file_writer(
       [&](const WriterItem& item) {
+        open_files();
         if (const Solution* s = std::get_if<Solution>(&item)) {
-          open_files();
           files->add(*s);
           return;
         }
         const OutputFrame& f = std::get<OutputFrame>(item);
         out_record.t_ns = f.t_ns;
         out_record.frame = f.frame;
-        writer.write(out_record);
+        writer->write(out_record);
       },
       kWriterBatch);
   pipeline.set_observer([&](const Solution& s) { file_writer.push(s); });
@@ -247,11 +254,11 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   si.config = config.file.string();
   si.truth = options.truth ? options.truth->string() : "";
   si.interrupted = result.interrupted;
-  open_files();  // a log without solutions
+  open_files();  // a log without output
   files->finish(si, rc);
-  nav.commit();
+  nav->commit();
   result.files = files->files();
-  result.files.insert(result.files.begin(), nav.target());
+  result.files.insert(result.files.begin(), nav->target());
   if (files->comparison() != nullptr) result.truth = files->comparison()->report();
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;

@@ -350,6 +350,18 @@ TEST(ReplaySignals, ARerunRemovesThePreviousRunsFilesAndSigkillLeavesNoTruncated
                                       "trajectory.gpx", "trajectory.svg"}));
   expect_complete_where_present(out);
   EXPECT_FALSE(test::parse_json(slurp(out / "summary.json"))["interrupted"].boolean);
+  // AND a rerun that fails on its truth file leaves the previous run's files as they were
+  const std::string summary = slurp(out / "summary.json");
+  std::ofstream(dir / "bad_truth.csv") << "t,lat_deg\n1,x\n";
+  std::vector<std::string> bad_truth = replay_args(dir, out, false, false);
+  bad_truth.insert(bad_truth.end(), {"--truth", (dir / "bad_truth.csv").string()});
+  EXPECT_EQ(run_navgw(bad_truth, dir / "console.txt"), 1) << slurp(dir / "console.txt");
+  EXPECT_NE(slurp(dir / "console.txt").find("bad_truth.csv"), std::string::npos)
+      << slurp(dir / "console.txt");
+  EXPECT_EQ(names_in(out),
+            (std::vector<std::string>{"nav.log", "summary.json", "trajectory.csv", "trajectory.geojson",
+                                      "trajectory.gpx", "trajectory.svg"}));
+  EXPECT_EQ(slurp(out / "summary.json"), summary);
   // AND a replay whose output directory holds its own log is refused before anything is removed
   std::filesystem::copy_file(dir / "drive.log", out / "nav.log",
                              std::filesystem::copy_options::overwrite_existing);

@@ -1,9 +1,10 @@
 // `navgw replay`: the live pipeline (pipeline.hpp) run on a candump log, as fast as possible (time from the
 // log) or in real time. Writes, into the output directory, nav.log (the output frames, candump -L, on the
 // output bus's log interface name) and the files of replay_files.hpp (trajectories, summary.json, plots).
-// Before it writes, it refuses an output that is one of its inputs (the log, the truth, the configuration)
-// and removes the files a previous run left in the directory; every file is an AtomicFile, so that under
-// its name it is complete or absent, also when the process is killed. A stop request (ReplayOptions::stop,
+// Before it writes, it refuses an output that is one of its inputs (the log, the truth, the configuration);
+// once the truth has loaded, before any file of its own is in place, it removes the files a previous run
+// left in the directory. Every file is an AtomicFile, so that under its name it is complete or absent,
+// also when the process is killed. A stop request (ReplayOptions::stop,
 // set by the CLI's SIGINT/SIGTERM handler) ends the reading at the next frame: the files are completed
 // as at the end of the log, and summary.json says "interrupted": true.
 #pragma once
