@@ -2,6 +2,7 @@
 # state file, daemon). The navigator factory is the only code that turns the configuration into the
 # navigators' configurations.
 add_library(navgw_gateway
+  src/atomic_file.cpp
   src/socketcan_port.cpp
   src/fake_port.cpp
   src/toml_reader.cpp
@@ -26,6 +27,7 @@ target_compile_definitions(navgw_gateway PUBLIC BOOST_ASIO_NO_DEPRECATED)
 if(NAVGW_BUILD_TESTS)
   navgw_add_gtest(gateway_tests
     SOURCES
+      tests/atomic_file_test.cpp
       tests/fake_port_test.cpp
       tests/receive_clock_test.cpp
       tests/output_link_test.cpp

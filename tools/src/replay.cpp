@@ -2,16 +2,26 @@
 
 #include <fmt/format.h>
 
+#include <poll.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <future>
-#include <iostream>
+#include <istream>
+#include <streambuf>
+#include <string_view>
 #include <thread>
 #include <variant>
 
 #include "navgw/can/candump.hpp"
 #include "navgw/can/file_input.hpp"
+#include "navgw/gateway/atomic_file.hpp"
 #include "navgw/tools/batch_worker.hpp"
 #include "navgw/tools/replay_files.hpp"
 #include "navgw/tools/trajectory_io.hpp"
@@ -22,6 +32,7 @@ namespace {
 constexpr std::size_t kMaxReportedBadLines = 20;
 // Items per hand-over to the file writer: ~1 MB, a few hundred handovers an hour of 200 Hz drive.
 constexpr std::size_t kWriterBatch = 2048;
+constexpr std::chrono::milliseconds kStopPoll{50};
 
 // What the replay hands to the file writer, in the order it happened.
 struct OutputFrame {
@@ -40,14 +51,59 @@ void draw_progress(std::uint64_t bytes, std::uint64_t total, std::uint64_t recor
              wall_s > 0 ? static_cast<double>(records) / wall_s / 1e6 : 0.0);
 }
 
+// Standard input as a stream that a stop request ends: it waits for data with poll(2) in steps of
+// kStopPoll and reports the end of input once stopped() (a blocking read would wait for the producer, and
+// libstdc++ retries a read that a signal interrupted).
+class StoppableInput : public std::streambuf {
+ public:
+  StoppableInput(int fd, std::function<bool()> stopped)
+      : fd_(fd), stopped_(std::move(stopped)), data_(kBytes) {}
+
+ protected:
+  int_type underflow() override {
+    for (;;) {
+      if (stopped_()) return traits_type::eof();
+      pollfd p{fd_, POLLIN, 0};
+      const int ready = ::poll(&p, 1, static_cast<int>(kStopPoll.count()));
+      if (ready == 0 || (ready < 0 && errno == EINTR)) continue;
+      const ssize_t n = ready < 0 ? -1 : ::read(fd_, data_.data(), data_.size());
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return traits_type::eof();  // end of input, or an error the reader reports as its end
+      setg(data_.data(), data_.data(), data_.data() + n);
+      return traits_type::to_int_type(data_[0]);
+    }
+  }
+
+ private:
+  static constexpr std::size_t kBytes = 64 * 1024;
+  int fd_;
+  std::function<bool()> stopped_;
+  std::vector<char> data_;
+};
+
 }  // namespace
 
 ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   Pipeline pipeline(config);
+  const auto stopped = [&options] {
+    return options.stop != nullptr && options.stop->load(std::memory_order_relaxed);
+  };
+
+  // Nothing is removed or written before the outputs are known not to be inputs.
+  constexpr std::array<std::string_view, 1> kNavLogName{"nav.log"};
+  std::vector<std::filesystem::path> outputs{options.out_dir / kNavLogName[0]};
+  for (const std::string_view name : kReplayFileNames)
+    outputs.push_back(options.out_dir / name);
+  std::vector<std::filesystem::path> inputs{config.file};
+  if (options.log != "-") inputs.push_back(options.log);
+  if (options.truth) inputs.push_back(*options.truth);
+  refuse_overwriting_inputs(outputs, inputs);
 
   std::ifstream file;
-  std::istream* in = &std::cin;
+  StoppableInput standard_input(STDIN_FILENO, stopped);
+  std::istream stdin_stream(&standard_input);
+  std::istream* in = &stdin_stream;
   std::uint64_t total_bytes = 0;
   if (options.log != "-") {
     const std::string error = can::open_input(file, options.log);
@@ -55,8 +111,6 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
     in = &file;
     std::error_code ec;
     total_bytes = std::filesystem::file_size(options.log, ec);
-  } else {
-    std::ios::sync_with_stdio(false);
   }
   can::CandumpReader reader(*in);
 
@@ -75,14 +129,20 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   fo.name = config.file.stem().string();
   fo.utc_minus_t_s = utc_offset_of_log(first_frame_time_s(options.log));
   std::optional<ReplayFiles> files;
+  std::optional<AtomicFile> nav;
+  std::optional<can::CandumpWriter> writer;
+  // Every file opens with the file writer's first item (or at the end, for a log without output), once
+  // the truth has loaded. Then the previous run's files go: a bad truth leaves them, and no file of this
+  // run is in place before the end, so that the directory never mixes the two.
   const auto open_files = [&] {
-    if (!files) files.emplace(fo, truth.get());
+    if (files) return;
+    std::optional<std::vector<TrajectoryPoint>> reference = truth.get();
+    remove_previous_run(options.out_dir, kNavLogName);
+    nav.emplace(outputs[0]);
+    writer.emplace(nav->stream());
+    files.emplace(fo, std::move(reference));
   };
 
-  const std::filesystem::path nav_log = options.out_dir / "nav.log";
-  std::ofstream nav(nav_log, std::ios::trunc);
-  if (!nav) throw std::runtime_error(fmt::format("{}: cannot create", nav_log.string()));
-  can::CandumpWriter writer(nav);
   const std::string out_iface = pipeline.bus(pipeline.output_bus()).log_interface;
   can::CandumpRecord out_record;
   out_record.time = can::CandumpTime::kSeconds;
@@ -90,15 +150,15 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   // Files are formatted and written on the worker's thread, in the order the pipeline produced them.
   BatchWorker<WriterItem> file_writer(
       [&](const WriterItem& item) {
+        open_files();
         if (const Solution* s = std::get_if<Solution>(&item)) {
-          open_files();
           files->add(*s);
           return;
         }
         const OutputFrame& f = std::get<OutputFrame>(item);
         out_record.t_ns = f.t_ns;
         out_record.frame = f.frame;
-        writer.write(out_record);
+        writer->write(out_record);
       },
       kWriterBatch);
   pipeline.set_observer([&](const Solution& s) { file_writer.push(s); });
@@ -116,7 +176,7 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   const auto real_start = std::chrono::steady_clock::now();
   can::CandumpRecord rec;
   std::uint64_t next_progress = 0;
-  for (;;) {
+  while (!stopped()) {
     const can::ReadResult r = reader.next(rec);
     if (r == can::ReadResult::kEnd) break;
     if (r == can::ReadResult::kBadLine) {
@@ -140,7 +200,11 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
     }
     if (options.realtime) {
       if (!first_log_ns) first_log_ns = rec.t_ns;
-      std::this_thread::sleep_until(real_start + std::chrono::nanoseconds(rec.t_ns - *first_log_ns));
+      // In steps of at most 50 ms, so that a stop request ends a long pause of the log promptly.
+      const auto due = real_start + std::chrono::nanoseconds(rec.t_ns - *first_log_ns);
+      while (!stopped() && std::chrono::steady_clock::now() < due)
+        std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + kStopPoll));
+      if (stopped()) break;
     }
     pipeline.on_frame(*bus, can::TimedFrame{rec.t_ns, rec.frame}, sink);
     if (options.progress && result.log_records >= next_progress) {
@@ -154,9 +218,9 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
     fmt::print(stderr, "\n");
   }
+  // Also when the request ended standard input (StoppableInput): the request decides.
+  result.interrupted = stopped();
   file_writer.finish();
-  nav.flush();
-  if (!nav) throw std::runtime_error(fmt::format("{}: write failed", nav_log.string()));
 
   result.counters = pipeline.counters();
   result.bad_log_lines = reader.stats().bad_lines;
@@ -190,10 +254,12 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   si.log = options.log.string();
   si.config = config.file.string();
   si.truth = options.truth ? options.truth->string() : "";
-  open_files();  // a log without solutions
+  si.interrupted = result.interrupted;
+  open_files();  // a log without output
   files->finish(si, rc);
+  nav->commit();
   result.files = files->files();
-  result.files.insert(result.files.begin(), nav_log);
+  result.files.insert(result.files.begin(), nav->target());
   if (files->comparison() != nullptr) result.truth = files->comparison()->report();
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
