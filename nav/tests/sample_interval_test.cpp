@@ -23,13 +23,17 @@ SampleInterval learned_100hz(double& t_s) {
   return s;
 }
 
-TEST(SampleInterval, LearnsTheCycleAndBoundsTheStepByTenCyclesWithinItsLimits) {
+TEST(SampleInterval, LearnsTheCycleAndBoundsTheStepByItsCyclesWithinItsLimits) {
   double t = 5.0;
   const SampleInterval s = learned_100hz(t);
   EXPECT_NEAR(s.cycle_s(), 0.01, 1e-12);
-  EXPECT_NEAR(s.bound_s(), 0.1, 1e-12);  // 10 cycles, also the 0.1 s floor
+  EXPECT_NEAR(s.bound_s(), 0.1, 1e-12);  // 2 cycles (20 ms) are below the 0.1 s floor
+  SampleInterval ten_hz;
+  for (int i = 0; i <= 20; ++i)
+    (void)ten_hz.next(i * 0.1);
+  EXPECT_NEAR(ten_hz.bound_s(), 0.2, 1e-12);  // 2 cycles
 
-  // A 1 kHz sensor's 10 cycles (10 ms) are below the receive jitter floor; a 1 Hz one's above the ceiling.
+  // A 1 kHz sensor's 2 cycles (2 ms) are below the receive jitter floor; a 1 Hz one's above the ceiling.
   SampleInterval fast;
   SampleInterval slow;
   for (int i = 0; i <= 20; ++i) {

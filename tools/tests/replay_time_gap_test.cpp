@@ -67,7 +67,9 @@ const Drive& drive() {
   return d;
 }
 
-enum class Fault { kJump, kDropout };
+// kJump: every timestamp from the fault on moved by length_s; kDropout: the frames of length_s lost;
+// kGarbage: the payload of every frame of length_s replaced by random bytes (fixed seed).
+enum class Fault { kJump, kDropout, kGarbage };
 
 struct Case {
   const char* name;
@@ -152,11 +154,19 @@ Outcome run(const Case& c) {
     if (ratio > 1.0) ++o.outside_3_sigma;
   });
   const auto sink = [](std::int64_t, const can::Frame&) {};
+  std::uint64_t random = 20261218;
   for (const can::TimedFrame& f : drive().frames) {
     can::TimedFrame g = f;
     if (f.t_ns >= fault_ns) {
-      if (c.fault == Fault::kDropout && f.t_ns < fault_ns + length_ns) continue;
+      const bool within = f.t_ns < fault_ns + length_ns;
+      if (c.fault == Fault::kDropout && within) continue;
       if (c.fault == Fault::kJump) g.t_ns += length_ns;
+      if (c.fault == Fault::kGarbage && within) {
+        for (std::size_t i = 0; i < g.frame.len; ++i) {
+          random = random * 6364136223846793005ULL + 1442695040888963407ULL;  // Knuth's MMIX LCG
+          g.frame.data[i] = static_cast<std::uint8_t>(random >> 56);
+        }
+      }
     }
     pipeline.on_frame(0, g, sink);
   }
@@ -215,6 +225,7 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"dr_driving_back_5s", Fault::kJump, 40.0, -5.0, false, true, 1e9},
         Case{"dr_driving_dropout_half_second", Fault::kDropout, 40.0, 0.5, false, true, 1e9},
         Case{"dr_driving_dropout_2s", Fault::kDropout, 40.0, 2.0, false, true, 1e9},
+        Case{"dr_driving_garbage_2s", Fault::kGarbage, 40.0, 2.0, false, true, 1e9},
         // The strapdown filter (dead reckoning behind it), 10 s after the fault.
         Case{"ins_no_fault", Fault::kDropout, 15.0, 0.0, false, false, 10.0},
         Case{"ins_rest_jump_half_second", Fault::kJump, 15.0, 0.5, false, false, 10.0},
@@ -225,6 +236,7 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"ins_driving_back_5s", Fault::kJump, 40.0, -5.0, false, false, 10.0},
         Case{"ins_driving_dropout_half_second", Fault::kDropout, 40.0, 0.5, false, false, 10.0},
         Case{"ins_driving_dropout_2s", Fault::kDropout, 40.0, 2.0, false, false, 10.0},
+        Case{"ins_driving_garbage_2s", Fault::kGarbage, 40.0, 2.0, false, false, 10.0},
         Case{"ins_no_fault_gnss", Fault::kDropout, 15.0, 0.0, true, false, 10.0, false},
         Case{"ins_driving_dropout_2s_gnss", Fault::kDropout, 40.0, 2.0, true, false, 10.0, false},
         Case{"ins_rest_jump_hour_gnss", Fault::kJump, 15.0, 3600.0, true, false, 10.0, false}),

@@ -14,8 +14,8 @@
 //   - the bound is gap_cycles of the sensor's cycle, learned from its normal intervals (their mean), but
 //     at least min_gap_s (the receive jitter of a loaded host) and at most max_gap_s (also the bound until
 //     the cycle is learned).
-// The defaults: 10 cycles, the CAN timeout monitor's default (can/timing.hpp), so that a sensor whose step
-// is a gap is also one the gateway reports timed out; 0.1 s, 1 s.
+// The defaults: 2 cycles (the gateway's health.timeout_cycles default, which it passes on: a sensor whose
+// step is a gap is also one the gateway reports timed out); 0.1 s; 1 s.
 #pragma once
 
 #include <cstdint>
@@ -23,7 +23,7 @@
 namespace navgw::nav {
 
 struct SampleIntervalConfig {
-  double gap_cycles = 10.0;
+  double gap_cycles = 2.0;
   double min_gap_s = 0.1;
   double max_gap_s = 1.0;
 };

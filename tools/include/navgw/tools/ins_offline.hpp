@@ -8,7 +8,7 @@
 //            then one row per sample: t in seconds, the body-frame angular rate of the body w.r.t.
 //            inertial space (rad/s) and specific force (m/s^2), each the mean over the interval that ends at
 //            t. The first interval starts at the --init time T; times must increase strictly, by no more
-//            than the time rule's bound (nav/sample_interval.hpp: 10 of the IMU's cycles, within
+//            than the time rule's bound (nav/sample_interval.hpp: 2 of the IMU's cycles, within
 //            0.1..1 s; 1 s before the cycle is learned), and the samples must be within any IMU's range
 //            (|rate| <= 1000 rad/s, |specific force| <= 10,000 m/s^2). Fields are
 //            decimal numbers (spaces around them allowed); line ends LF or CRLF; blank lines are skipped.
