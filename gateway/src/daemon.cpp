@@ -107,7 +107,7 @@ int run_daemon(Config config, const RunOptions& options) {
     if (clock.observe(realtime, clock_ns(CLOCK_MONOTONIC))) {
       spdlog::warn(
           "the wall clock (CLOCK_REALTIME) stepped by {:+.3f} s (step {}): SOLUTION_TIME follows it, the "
-          "navigation keeps monotonic time",
+          "navigation time does not jump",
           static_cast<double>(clock.last_step_ns()) * 1e-9, clock.steps());
       pipeline.set_wall_clock(clock.steps(), static_cast<double>(clock.wall_offset_ns()) * 1e-9);
     }
@@ -131,7 +131,8 @@ int run_daemon(Config config, const RunOptions& options) {
   const Pipeline::OutputSink sink = [&](std::int64_t, const can::Frame& frame) { link.send(frame); };
   for (std::size_t b = 0; b < ports.size(); ++b) {
     const std::string iface = ports[b]->interface_name();
-    CanPort::FrameHandler on_frame = [&pipeline, &sink, &clock, &navigation_now, b](const can::TimedFrame& f) {
+    CanPort::FrameHandler on_frame = [&pipeline, &sink, &clock, &navigation_now,
+                                      b](const can::TimedFrame& f) {
       (void)navigation_now();
       pipeline.on_frame(b, can::TimedFrame{clock.to_navigation(f.t_ns), f.frame}, sink);
     };

@@ -27,20 +27,21 @@ TEST(ReceiveClock, RemovesAWallClockStepFromTheNavigationTimeAndCountsIt) {
   EXPECT_EQ(c.steps(), 2U);
 }
 
-TEST(ReceiveClock, FollowsASlewWithoutCallingItAStep) {
+TEST(ReceiveClock, LeavesASlewAndReadingJitterInWithoutCallingThemSteps) {
   ReceiveClock c;
-  // NTP slewing at 500 ppm: 0.5 ms per second of the offset, observed every 10 ms.
+  // NTP slewing at 500 ppm (0.5 ms per second of the offset), observed every 10 ms, each reading of the two
+  // clocks up to 30 us apart.
   std::int64_t rt = 0;
   std::int64_t mono = 0;
   for (int i = 0; i < 100'000; ++i) {
-    EXPECT_FALSE(c.observe(rt, mono));
+    EXPECT_FALSE(c.observe(rt + (i % 7) * 5'000, mono));
     mono += 10'000'000;
     rt += 10'005'000;
   }
-  EXPECT_FALSE(c.observe(rt, mono));
   EXPECT_EQ(c.steps(), 0U);
-  EXPECT_EQ(c.to_navigation(rt), mono);  // the physics stay on monotonic time (here starting at 0)
-  EXPECT_EQ(c.wall_offset_ns(), 500'000'000);
+  // THEN the navigation time is the receive stamp itself: a live run is its capture's replay
+  EXPECT_EQ(c.to_navigation(rt), rt);
+  EXPECT_EQ(c.wall_offset_ns(), 0);
 }
 
 }  // namespace

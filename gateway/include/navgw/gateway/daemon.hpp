@@ -1,7 +1,7 @@
 // `navgw run`: the live gateway. One Boost.Asio event loop on one thread serves every bus: SocketCAN
 // ports with kernel filters for the mapped ids, the pipeline (pipeline.hpp), a timer for the output slots
 // on the kernel's receive clock (CLOCK_REALTIME, the clock of SO_TIMESTAMPNS) with its steps removed
-// (receive_clock.hpp: the physics run on monotonic time), SIGINT/SIGTERM for a clean
+// (receive_clock.hpp: the physics never see a step), SIGINT/SIGTERM for a clean
 // shutdown, systemd notification (READY, WATCHDOG, STATUS) when started by systemd, and a periodic log line
 // of the counters. Interfaces that go down, disappear or report bus-off are reported and reopened by the
 // ports; the loop never exits for them. The output bus goes through an OutputLink (output_link.hpp): send

@@ -2,13 +2,15 @@
 //
 // SocketCAN stamps frames with CLOCK_REALTIME (SO_TIMESTAMPNS), which NTP, a GNSS time source or `date -s`
 // may step by any amount, forward or back. The gateway keeps the wall clock for what it publishes
-// (SOLUTION_TIME) and takes the physics from CLOCK_MONOTONIC: at every reading it measures the offset
-// realtime - monotonic; its changes since the start (slews of microseconds, or a step) are removed from
-// the receive stamps, so the navigation time is monotonic time on the start's wall-clock epoch. A change of
-// the offset by more than kStepThresholdNs between two readings is a step: counted (NAV_EVENTS
-// CLOCK_STEPS) and reported by the caller; SOLUTION_TIME follows it (wall_offset_ns()), the physics do
-// not. A frame stamped before a step but read after it lands up to the step off; the time rule
-// (nav/sample_interval.hpp) drops it (backwards) or bridges it (forward).
+// (SOLUTION_TIME) and keeps the physics free of its steps: at every reading it measures the offset
+// realtime - monotonic; a change of more than kStepThresholdNs between two readings is a step, counted
+// (NAV_EVENTS CLOCK_STEPS), reported by the caller, and from then on removed from the receive stamps, so
+// that the navigation time runs on as before it. Smaller changes are the clocks read a few microseconds
+// apart, or an NTP slew (at most 0.5 ms/s: the wall clock being corrected, not stepped); they are left in,
+// so that without a step the navigation time is exactly the kernel's receive stamp and a live run equals
+// the replay of its own capture. SOLUTION_TIME follows the wall clock (wall_offset_ns()). A frame stamped
+// before a step but read after it lands up to the step off; the time rule (nav/sample_interval.hpp)
+// drops it (backwards) or bridges it (forward).
 #pragma once
 
 #include <cstdint>
@@ -24,7 +26,7 @@ class ReceiveClock {
     const std::int64_t offset = realtime_ns - monotonic_ns;
     if (!started_) {
       started_ = true;
-      start_offset_ns_ = offset_ns_ = offset;
+      offset_ns_ = offset;
       return false;
     }
     const std::int64_t change = offset - offset_ns_;
@@ -32,6 +34,7 @@ class ReceiveClock {
     if (change > kStepThresholdNs || change < -kStepThresholdNs) {
       ++steps_;
       last_step_ns_ = change;
+      wall_offset_ns_ += change;
       return true;
     }
     return false;
@@ -39,17 +42,17 @@ class ReceiveClock {
 
   // A receive stamp (CLOCK_REALTIME) on the navigation time base.
   [[nodiscard]] std::int64_t to_navigation(std::int64_t realtime_ns) const noexcept {
-    return realtime_ns - wall_offset_ns();
+    return realtime_ns - wall_offset_ns_;
   }
-  // How far the wall clock has moved against the navigation time base since the start.
-  [[nodiscard]] std::int64_t wall_offset_ns() const noexcept { return offset_ns_ - start_offset_ns_; }
+  // The sum of the wall clock's steps since the start: wall clock minus navigation time.
+  [[nodiscard]] std::int64_t wall_offset_ns() const noexcept { return wall_offset_ns_; }
   [[nodiscard]] std::uint64_t steps() const noexcept { return steps_; }
   [[nodiscard]] std::int64_t last_step_ns() const noexcept { return last_step_ns_; }
 
  private:
   bool started_ = false;
-  std::int64_t start_offset_ns_ = 0;
-  std::int64_t offset_ns_ = 0;
+  std::int64_t offset_ns_ = 0;       // of the latest reading
+  std::int64_t wall_offset_ns_ = 0;  // the steps' sum
   std::uint64_t steps_ = 0;
   std::int64_t last_step_ns_ = 0;
 };
