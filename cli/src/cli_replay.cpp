@@ -101,6 +101,10 @@ void add_replay_commands(CLI::App& app) {
         r.log_records, r.wall_s, static_cast<double>(r.log_records) / r.wall_s / 1e6, describe_frame_use(c),
         r.other_interface, r.bad_log_lines);
     fmt::print("{}; {} sensor timeouts\n", describe_rejections(c), c.timeouts);
+    fmt::print(
+        "time: {} gaps not integrated ({} the solution was held through), {} samples not after their "
+        "sensor's previous one dropped\n",
+        r.time_faults.gaps, r.time_faults.bridged, r.time_faults.out_of_order);
     fmt::print("{} output frames\n", r.output_frames);
     if (r.truth) fmt::print("{}\n", describe(*r.truth));
     for (const auto& f : r.files)

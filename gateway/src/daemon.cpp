@@ -154,6 +154,17 @@ int run_daemon(Config config, const RunOptions& options) {
   // the periodic handlers check this so that they do not re-arm, else io.run() would never return.
   bool stopping = false;
 
+  // One line per gap the solution was held through (the time rule, nav/sample_interval.hpp).
+  std::uint32_t bridged = 0;
+  const auto report_time_faults = [&] {
+    const TimeFaults& f = pipeline.solution().time_faults;
+    if (f.bridged == bridged) return;
+    bridged = f.bridged;
+    spdlog::warn(
+        "time gap of {:.3f} s in the sensor samples: not integrated, the solution held through it with "
+        "its accuracy grown ({} gaps, {} held, {} samples out of order so far)",
+        f.last_gap_s, f.gaps, f.bridged, f.out_of_order);
+  };
   // Output slots are due on the receive clock; the steady timer only measures the wait until the next.
   boost::asio::steady_timer slot_timer(io);
   std::function<void()> schedule = [&] {
@@ -166,6 +177,7 @@ int run_daemon(Config config, const RunOptions& options) {
       link.poll();
       pipeline.set_link_diagnostics(link.diagnostics());
       pipeline.advance(navigation_now(), sink);
+      report_time_faults();
       schedule();
     });
   };

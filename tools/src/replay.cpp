@@ -223,6 +223,7 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   file_writer.finish();
 
   result.counters = pipeline.counters();
+  result.time_faults = pipeline.solution().time_faults;
   result.bad_log_lines = reader.stats().bad_lines;
   RunCounters rc;
   rc.input_frames = result.log_records;

@@ -134,6 +134,7 @@ void SolutionTally::add(const Solution& s) {
   last_t_s_ = s.t_s;
   last_mode_ = static_cast<std::size_t>(s.mode) < kNavModeCount ? s.mode : NavMode::kInvalid;
   last_odometer_m_ = s.distance_m;
+  time_faults_ = s.time_faults;
   if (has_position(s)) {
     ++with_position_;
     const TrajectoryPoint p = to_trajectory_point(s);
@@ -175,6 +176,14 @@ void write_summary_json(std::ostream& out, const SummaryInputs& inputs, const Ru
   j.begin_object("distance");
   j.number("odometer_m", solutions.odometer_m(), kMetres);
   j.number("path_m", solutions.path_m(), kMetres);
+  j.end_object();
+
+  // The time rule (nav/sample_interval.hpp): steps not integrated, those the solution was held through,
+  // samples dropped for not being after their sensor's previous one.
+  j.begin_object("time_faults");
+  j.integer("gaps", solutions.time_faults().gaps);
+  j.integer("bridged", solutions.time_faults().bridged);
+  j.integer("out_of_order", solutions.time_faults().out_of_order);
   j.end_object();
 
   j.begin_object("frames");

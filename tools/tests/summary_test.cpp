@@ -78,7 +78,11 @@ TEST(SummaryJson, IsValidJsonWithTheFrameCountsAndTotals) {
   SolutionTally tally;
   tally.add(solution(10.0, NavMode::kInitialising, 0.0, 0.0));
   tally.add(solution(12.0, NavMode::kNavigating, 0.0, 0.0));
-  tally.add(solution(20.0, NavMode::kNavigating, 100.0, 101.0));
+  Solution last = solution(20.0, NavMode::kNavigating, 100.0, 101.0);
+  last.time_faults.gaps = 3;
+  last.time_faults.bridged = 1;
+  last.time_faults.out_of_order = 7;
+  tally.add(last);
   SummaryInputs in;
   in.generator = "navgw 0.1.0";
   in.log = "can.log";
@@ -91,6 +95,9 @@ TEST(SummaryJson, IsValidJsonWithTheFrameCountsAndTotals) {
   in.interrupted = true;
   EXPECT_TRUE(
       test::parse_json(summary_text(in, example_counters(), tally, std::nullopt))["interrupted"].boolean);
+  EXPECT_EQ(j["time_faults"]["gaps"].number, 3.0);
+  EXPECT_EQ(j["time_faults"]["bridged"].number, 1.0);
+  EXPECT_EQ(j["time_faults"]["out_of_order"].number, 7.0);
   EXPECT_EQ(j["input"]["log"].string, "can.log");
   EXPECT_EQ(j["input"]["truth"].string, "");
   EXPECT_NEAR(j["time"]["frames_span_s"].number, 60.0, 1e-6);

@@ -39,6 +39,7 @@ struct ReplayResult {
   std::uint64_t bad_log_lines = 0;
   std::uint64_t other_interface = 0;  // frames on interfaces no bus maps
   std::uint64_t output_frames = 0;
+  TimeFaults time_faults;  // of the last solution: the time rule's counts over the whole log
   double wall_s = 0.0;
   std::optional<TruthComparisonReport> truth;
   std::vector<std::filesystem::path> files;

@@ -10,6 +10,7 @@
 //   "time": {"first_frame_s", "last_frame_s", "frames_span_s", "first_solution_s", "last_solution_s",
 //            "duration_s"},                                            (duration: of the solutions)
 //   "distance": {"odometer_m", "path_m"},
+//   "time_faults": {"gaps", "bridged", "out_of_order"},          (the time rule of the last solution)
 //   "frames": {"input", "decoded", "unknown_id", "unmapped", "other_interface", "bad_log_lines",
 //              "rejected": {"checksum", "counter", "length", "range", "total"},
 //              "messages": [{"bus", "name", "id", "decoded", "rejected": {...}}, ...],
@@ -88,6 +89,8 @@ class SolutionTally {
   [[nodiscard]] double odometer_m() const noexcept { return last_odometer_m_ - first_odometer_m_; }
   // Horizontal path length through the solutions with a position.
   [[nodiscard]] double path_m() const noexcept { return path_m_; }
+  // The time rule's counts of the latest solution.
+  [[nodiscard]] const TimeFaults& time_faults() const noexcept { return time_faults_; }
 
  private:
   std::uint64_t count_ = 0;
@@ -100,6 +103,7 @@ class SolutionTally {
   double last_odometer_m_ = 0.0;
   std::optional<TrajectoryPoint> last_position_;
   double path_m_ = 0.0;
+  TimeFaults time_faults_;
 };
 
 struct SummaryInputs {
