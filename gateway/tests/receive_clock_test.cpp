@@ -27,6 +27,28 @@ TEST(ReceiveClock, RemovesAWallClockStepFromTheNavigationTimeAndCountsIt) {
   EXPECT_EQ(c.steps(), 2U);
 }
 
+// GIVEN frames stamped just before a step of the wall clock but read after the reading that saw it (they
+// waited 5 ms in the socket's queue), THEN they land at their time before the step, not the step off;
+// frames stamped after the step, also ones read late, land on the current offset.
+TEST(ReceiveClock, AFrameStampedBeforeAStepButReadAfterItKeepsItsTime) {
+  const std::int64_t epoch = 1'700'000'000 * kS;
+  const std::int64_t ms = 1'000'000;
+  for (const std::int64_t step : {-3600 * kS, 3600 * kS, -100 * ms, 100 * ms}) {
+    ReceiveClock c;
+    EXPECT_FALSE(c.observe(epoch, 0));
+    EXPECT_FALSE(c.observe(epoch + 10 * ms, 10 * ms));
+    // WHEN the clock steps at 12 ms, a frame stamped at 11 ms is read at 16 ms
+    EXPECT_TRUE(c.observe(epoch + 16 * ms + step, 16 * ms)) << step;
+    EXPECT_EQ(c.to_navigation(epoch + 11 * ms), epoch + 11 * ms) << step;
+    // AND one received at 14 ms, after the step
+    EXPECT_EQ(c.to_navigation(epoch + 14 * ms + step), epoch + 14 * ms) << step;
+    // AND the later frames, read in time or 30 ms late
+    EXPECT_FALSE(c.observe(epoch + 60 * ms + step, 60 * ms));
+    EXPECT_EQ(c.to_navigation(epoch + 59 * ms + step), epoch + 59 * ms) << step;
+    EXPECT_EQ(c.to_navigation(epoch + 30 * ms + step), epoch + 30 * ms) << step;
+  }
+}
+
 TEST(ReceiveClock, FollowsASlewWithoutCallingItAStep) {
   ReceiveClock c;
   // NTP slewing at 500 ppm: 0.5 ms per second of the offset, observed every 10 ms.
