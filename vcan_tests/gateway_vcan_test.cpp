@@ -5,7 +5,13 @@
 // foreign ids, a malformed configuration, a corrupt state file.
 #include <gtest/gtest.h>
 
+#include <linux/can.h>
+#include <net/if.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -16,6 +22,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "navgw/can/candump.hpp"
@@ -29,6 +36,7 @@
 #include "navgw/tools/dbc_commands.hpp"
 #include "navgw/tools/replay.hpp"
 #include "navgw/tools/trajectory_io.hpp"
+#include "navgw/tools/truth_compare.hpp"
 #include "vcan_support.hpp"
 
 namespace navgw::vcan {
@@ -190,8 +198,9 @@ std::string dead_reckoning_config() {
   return config;
 }
 
+// play = false: the caller plays the drive itself (on vcan0, from 1 s into the run on).
 LiveRun run_live(const std::string& log, double duration_s, const std::string& during = "",
-                 bool through_cangw = false, const std::string& config = kConfig) {
+                 bool through_cangw = false, const std::string& config = kConfig, bool play = true) {
   LiveRun r;
   const std::string capture = scratch("capture.log");
   r.run_log = scratch("navgw.log");
@@ -206,7 +215,8 @@ LiveRun run_live(const std::string& log, double duration_s, const std::string& d
             r.run_log + "' 2>&1 & gateway=$!\n";
   script += "sleep 1\n";
   if (!during.empty()) script += "( " + during + " ) &\n";
-  script += "canplayer -I '" + log + "' " + (through_cangw ? "vcan1" : "vcan0") + "=can0 || exit 91\n";
+  if (play)
+    script += "canplayer -I '" + log + "' " + (through_cangw ? "vcan1" : "vcan0") + "=can0 || exit 91\n";
   // candump may lag behind a loaded guest: stop it once the capture has stopped growing.
   script += "wait $gateway; rc=$?\n";
   script += "size=-1; for i in $(seq 50); do s=$(wc -c < '" + capture +
@@ -766,6 +776,174 @@ TEST(GatewayVcan, ACorruptStateFileDoesNotStopTheGatewayWhichRewritesItWhileRunn
     EXPECT_NEAR(s->longitude_deg, 11.576124, 0.003) << file;
   }
   EXPECT_NE(read_file(during), read_file(state)) << "the state of 8 s into the run is not the final one";
+}
+
+// Sends `records` (classic frames) onto vcan0 at the pace of their log times, timed on CLOCK_MONOTONIC
+// (steady_clock) from `start` on: canplayer times its frames on the wall clock, which the test steps.
+// Returns the number of frames the kernel did not take.
+std::size_t play_on_monotonic(const std::vector<Record>& records,
+                              std::chrono::steady_clock::time_point start) {
+  const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = static_cast<int>(if_nametoindex("vcan0"));
+  if (fd < 0 || ::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    if (fd >= 0) ::close(fd);
+    return records.size();
+  }
+  std::size_t failed = 0;
+  for (const Record& r : records) {
+    std::this_thread::sleep_until(start + std::chrono::nanoseconds(r.t_ns - records.front().t_ns));
+    can_frame f{};
+    f.can_id = r.frame.id | (r.frame.extended ? CAN_EFF_FLAG : 0U);
+    f.len = r.frame.len;
+    std::copy_n(r.frame.data.begin(), r.frame.len, f.data);
+    if (r.frame.kind != can::FrameKind::kClassic || ::write(fd, &f, sizeof f) != sizeof f) ++failed;
+  }
+  ::close(fd);
+  return failed;
+}
+
+// GIVEN a simulated drive played onto vcan0 in real time (on the monotonic clock) while navgw runs with the
+// shipped configuration, WHEN (a) the guest's wall clock is stepped back by an hour with `date -s` while
+// the frames flow (about 5 s into the drive, accelerating) and (b) the stream stops for 2 s at 9-11 s into
+// the drive, at 11 m/s (the frames of those 2 s are never sent: the vehicle moved on 22 m while navgw got
+// nothing), THEN navgw logs the step, NAV_EVENTS counts it (CLOCK_STEPS) and the gap (TIME_GAPS, with
+// TIME_DISCONTINUITY set), and from the step on every solution is finite and either flagged invalid
+// (POSITION_VALID = 0) or within its own 3 sigma of the truth: horizontal error <= 3 hypot(NORTH_ACCURACY,
+// EAST_ACCURACY) + 5 cm (the accuracy model's resolution, as in tools/tests/replay_time_gap_test.cpp).
+//
+// Drive time of a solution: its SOLUTION_TIME, less the logged step once SOLUTION_TIME has jumped by it
+// (navigation time, monotonic), less the offset of the played drive's first frame in the capture (the
+// capture is on the wall clock too, so its frames after the step are moved back by the step as well).
+// Both the player and navgw's navigation run on the monotonic clock, so this mapping holds across the step
+// and the pause up to the playback jitter J measured from the capture. The truth is therefore compared over
+// the window drive time +- (J + 2 output periods of 10 ms): a solution passes if its error to the truth at
+// some time of that window is within the bound (at 11 m/s the window is a few decimetres, against the
+// 22 m the pause moves the vehicle).
+TEST(GatewayVcan, AWallClockStepAndATwoSecondPauseNeverGiveAConfidentWrongSolution) {
+  const Drive drive = simulate();
+  constexpr double kPauseFromS = 9.0;
+  constexpr double kPauseS = 2.0;
+  constexpr double kExpectedStepS = -3600.0;
+  const std::int64_t t0 = drive.records.front().t_ns;
+  std::vector<Record> played;
+  for (const Record& r : drive.records) {
+    const double t = seconds(r.t_ns - t0);
+    if (t < kPauseFromS || t >= kPauseFromS + kPauseS) played.push_back(r);
+  }
+  // The player starts 1.5 s from here, navgw about 0.1 s and the step 1 + 5.5 s (run_live's script); the
+  // step's drive time is about 5 s, checked below.
+  std::size_t not_sent = 0;
+  std::thread player([&] {
+    not_sent = play_on_monotonic(played, std::chrono::steady_clock::now() + std::chrono::milliseconds(1500));
+  });
+  const LiveRun live = run_live("", drive.duration_s + 1.5, "sleep 5.5; date -s '1 hour ago' >/dev/null",
+                                false, kConfig, false);
+  player.join();
+  ASSERT_EQ(live.status, 0) << read_file(live.run_log);
+  EXPECT_EQ(not_sent, 0U);
+  // The wall clock is set back once navgw has stopped, for what else runs in this guest.
+  EXPECT_EQ(sh("date -s '1 hour' >/dev/null"), 0);
+
+  // The step, as navgw measured and logged it.
+  const std::string log = read_file(live.run_log);
+  const std::string said = "the wall clock (CLOCK_REALTIME) stepped by ";
+  const std::size_t at = log.find(said);
+  ASSERT_NE(at, std::string::npos) << log;
+  const double step_s = std::stod(log.substr(at + said.size()));
+  EXPECT_NEAR(step_s, kExpectedStepS, 1.0);
+  EXPECT_EQ(log.find(said, at + 1), std::string::npos) << "one step, logged once:\n" << log;
+  const auto step_ns = static_cast<std::int64_t>(std::llround(step_s * 1e9));
+
+  // The capture on the monotonic time base: its records after the step's jump moved back by the step.
+  std::vector<Record> capture = live.capture;
+  std::optional<std::size_t> jump;
+  for (std::size_t i = 1; i < capture.size() && !jump; ++i)
+    if (std::abs(seconds(capture[i].t_ns - capture[i - 1].t_ns) - step_s) < 10.0) jump = i;
+  ASSERT_TRUE(jump.has_value()) << "the capture's time does not jump by the step";
+  for (std::size_t i = *jump; i < capture.size(); ++i)
+    capture[i].t_ns -= step_ns;
+  const std::optional<std::int64_t> offset = offset_ns(drive, capture);
+  ASSERT_TRUE(offset.has_value()) << "the played log's first frame is not in the capture";
+  const double jitter_s = playback_jitter_s(played, capture, *offset);
+  // The step came while the frames flowed, before the pause.
+  const double step_drive_s = seconds(capture[*jump].t_ns - *offset - t0);
+  EXPECT_GT(step_drive_s, 1.0);
+  EXPECT_LT(step_drive_s, kPauseFromS);
+
+  // NAV_EVENTS.
+  MessageReader events("NAV_EVENTS");
+  double clock_steps = 0.0, gaps = 0.0;
+  bool discontinuity = false;
+  for (const Record& r : capture) {
+    if (!events.read(r.frame)) continue;
+    clock_steps = std::max(clock_steps, events["CLOCK_STEPS"]);
+    gaps = std::max(gaps, events["TIME_GAPS"]);
+    if (seconds(r.t_ns - *offset - t0) > kPauseFromS && events["TIME_DISCONTINUITY"] == 1.0)
+      discontinuity = true;
+  }
+  EXPECT_EQ(clock_steps, 1.0);
+  EXPECT_GE(gaps, 1.0);
+  EXPECT_TRUE(discontinuity) << "TIME_DISCONTINUITY never set after the pause";
+  MessageReader status("NAV_STATUS");
+  for (const Record& r : capture) {
+    if (status.read(r.frame)) {
+      EXPECT_EQ(status["NUMERICAL_FAULT"], 0.0);
+    }
+  }
+
+  // The solutions against the truth.
+  const gw::TruthComparison truth(gw::load_trajectory_csv(drive.truth).points);
+  const double window_s = jitter_s + 2 * 0.010;
+  constexpr double kResolutionM = 0.05;
+  std::size_t after_step = 0, valid_before_pause = 0, valid_after_pause = 0, invalid = 0;
+  double worst_ratio = 0.0, worst_t = 0.0, worst_error_m = 0.0, worst_sigma_m = 0.0;
+  bool stepped = false;
+  double previous_s = 0.0;
+  for (gw::Solution s : decode_solutions(live.capture)) {
+    EXPECT_TRUE(std::isfinite(s.lat_rad) && std::isfinite(s.lon_rad) && std::isfinite(s.h_m) &&
+                std::isfinite(s.sigma_north_m) && std::isfinite(s.sigma_east_m) &&
+                std::abs(s.lat_rad) <= std::numbers::pi / 2)
+        << "at SOLUTION_TIME " << s.t_s;
+    if (previous_s != 0.0 && std::abs(s.t_s - previous_s - step_s) < 10.0) stepped = true;
+    previous_s = s.t_s;
+    if (!stepped) continue;
+    const double t = s.t_s - step_s - seconds(*offset);  // the log's (and the truth's) time
+    if (t - window_s < truth.truth().front().t_s || t + window_s > truth.truth().back().t_s) continue;
+    ++after_step;
+    if ((s.valid & gw::kPositionValid) == 0) {
+      ++invalid;
+      continue;
+    }
+    ++(t - seconds(t0) < kPauseFromS ? valid_before_pause : valid_after_pause);
+    const double bound_m = 3.0 * std::hypot(s.sigma_north_m, s.sigma_east_m) + kResolutionM;
+    double error_m = std::numeric_limits<double>::infinity();
+    for (int k = -10; k <= 10; ++k) {
+      const gw::TrajectoryPoint p = truth.truth_at(t + window_s * k / 10.0);
+      const nav::RadiiOfCurvature radii = nav::radii_of_curvature(p.lat_rad);
+      error_m = std::min(error_m,
+                         std::hypot((s.lat_rad - p.lat_rad) * (radii.R_N_m + p.h_m),
+                                    (s.lon_rad - p.lon_rad) * (radii.R_E_m + p.h_m) * std::cos(p.lat_rad)));
+    }
+    if (error_m / bound_m > worst_ratio) {
+      worst_ratio = error_m / bound_m;
+      worst_t = t - seconds(t0);
+      worst_error_m = error_m;
+      worst_sigma_m = std::hypot(s.sigma_north_m, s.sigma_east_m);
+    }
+  }
+  std::printf(
+      "step %+.3f s at %.2f s into the drive; jitter %.2f ms; %zu solutions after the step: %zu valid "
+      "before the pause, %zu after, %zu invalid; worst %.2f of 3 sigma at %.2f s (error %.2f m, sigma "
+      "%.2f m)\n",
+      step_s, step_drive_s, jitter_s * 1e3, after_step, valid_before_pause, valid_after_pause, invalid,
+      worst_ratio, worst_t, worst_error_m, worst_sigma_m);
+  // Not vacuous: the output ran at 100 Hz from the step to the end of the drive (60 of 100 slots per second
+  // survive guest stalls, kComparedPerSecond), and the step itself left the solution valid.
+  EXPECT_GT(static_cast<double>(after_step), kComparedPerSecond * (drive.duration_s - step_drive_s));
+  EXPECT_GT(valid_before_pause, 100U) << "the clock step invalidated the solution";
+  EXPECT_LE(worst_ratio, 1.0) << "a valid solution outside its 3 sigma at " << worst_t << " s";
 }
 
 }  // namespace
