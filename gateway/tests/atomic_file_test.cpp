@@ -12,29 +12,14 @@
 #include <system_error>
 #include <vector>
 
+#include "test_files.hpp"
+
 namespace navgw::gw {
 namespace {
 
-// A fresh directory of the test's own in the build tree.
-std::filesystem::path test_dir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(NAVGW_TEST_OUTPUT_DIR) / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::vector<std::string> names_in(const std::filesystem::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator(dir))
-    names.push_back(entry.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
+using test::names_in;
+using test::slurp;
+using test::test_dir;
 
 TEST(AtomicFile, CommitPutsTheWholeFileUnderItsNameAndLeavesNothingElse) {
   const std::filesystem::path dir = test_dir("atomic_commit");

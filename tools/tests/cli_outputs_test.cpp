@@ -22,6 +22,7 @@
 #include "navgw/can/candump.hpp"
 #include "navgw/tools/replay_files.hpp"
 #include "navgw/tools/trajectory_io.hpp"
+#include "test_files.hpp"
 #include "xml_reader.hpp"
 
 namespace navgw::gw {
@@ -29,26 +30,9 @@ namespace {
 
 const std::string kSource = NAVGW_SOURCE_DIR;
 
-// A fresh directory of the test's own in the build tree.
-std::filesystem::path test_dir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(NAVGW_TEST_OUTPUT_DIR) / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::vector<std::string> names_in(const std::filesystem::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator(dir))
-    names.push_back(entry.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
+using test::names_in;
+using test::slurp;
+using test::test_dir;
 
 // Starts navgw with `args`, its stdout and stderr into `console`, its stdin from `stdin_fd` if given.
 pid_t start_navgw(const std::vector<std::string>& args, const std::filesystem::path& console,
