@@ -53,7 +53,7 @@ void VehicleInputs::fill_status(double t_s, Solution& out) const noexcept {
   out.events = events_;
   out.used = used_.recent(t_s);
   out.time_faults = time_faults_;
-  out.time_discontinuity = t_s - time_faults_.bridged_at_s <= kUsedHoldS;
+  out.time_discontinuity = t_s - bridged_at_s_ <= kUsedHoldS;
 }
 
 void VehicleInputs::fill_odometry(double odo_scale_error, Solution& out) const noexcept {

@@ -117,7 +117,7 @@ Outcome run(const Case& c) {
   const std::int64_t fault_ns = t0 + static_cast<std::int64_t>(c.at_s * kNsPerS);
   const std::int64_t length_ns = static_cast<std::int64_t>(c.length_s * kNsPerS);
   // The log time of a solution -> the drive time its truth is at.
-  const double shift_s = c.fault == Fault::kJump ? c.length_s : 0.0;
+  const double shift_s = shift_of(c);
   // The first log time whose solutions are after the fault. A backward jump: the frames stamped before
   // the latest time are dropped, the first one after it (drive time + |jump|) is bridged; the slot before
   // that still holds the state of the drive time of the jump.

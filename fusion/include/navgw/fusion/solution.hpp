@@ -82,8 +82,7 @@ struct TimeFaults {
   std::uint32_t gaps = 0;          // sensor steps longer than their bound: not integrated
   std::uint32_t out_of_order = 0;  // samples at or before their sensor's previous time: dropped
   std::uint32_t bridged = 0;       // gaps the solution was held through, its uncertainty grown
-  double bridged_at_s = -1e9;      // navigator time of the latest
-  double last_gap_s = 0.0;         // ... and its length (with the time of dropped samples)
+  double last_gap_s = 0.0;         // the latest one's length (with the time of dropped samples)
 };
 
 struct Solution {

@@ -54,7 +54,7 @@ class VehicleInputs {
               if (sensor == navigator.propagation_sensor() &&
                   navigator.bridge(sample.t_s, interval(sensor).dt_s())) {
                 ++time_faults_.bridged;
-                time_faults_.bridged_at_s = sample.t_s;
+                bridged_at_s_ = sample.t_s;
                 time_faults_.last_gap_s = interval(sensor).dt_s();
               }
             }
@@ -158,6 +158,7 @@ class VehicleInputs {
   std::uint8_t events_ = 0;
   std::array<nav::SampleInterval, 8> intervals_;  // per SensorBit position
   TimeFaults time_faults_;
+  double bridged_at_s_ = -1e9;  // when the latest gap was bridged (TIME_DISCONTINUITY)
 };
 
 }  // namespace navgw::gw
