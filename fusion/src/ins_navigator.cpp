@@ -187,7 +187,7 @@ void InsNavigator::on(const nav::ImuSample& sample) {
     // updates per sample.
     if (sample.t_s - last_zupt_t_s_ >= kZuptIntervalS * (1.0 - 1e-6)) {
       (void)ekf_.update_zero_velocity();
-      (void)ekf_.update_zero_rate();
+      (void)ekf_.update_zero_rate(st.std_omega_ib_b_radps);
       last_zupt_t_s_ = sample.t_s;
     }
     inputs_.set_event(kZuptActive | kZaruActive, true);

@@ -13,9 +13,16 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// Filters are tuned with the bias sigmas inflated over the Allan instability to cover unmodelled scale
-// factor and cross-coupling errors (nav-notes: 10-20x).
-constexpr double kBiasInflation = 10.0;
+// The gyro and accelerometer bias wander as the grade states it, not inflated. Inflation (nav-notes:
+// 10-20x the Allan instability) is the usual cover for scale-factor and cross-coupling errors in a filter
+// that has no other place for them; this one carries them as manoeuvre-dependent process noise
+// (nav::unestimated_imu_noise), so inflating the biases as well counted them twice. Measured on the
+// independent drive (docs/accuracy.md): with 10x the filter forgot at every stop's end what the stop had
+// taught it about the z gyro bias within a minute or two (a consumer unit's bias sigma back at 100 deg/h
+// while driving straight), took the odometer's and constraints' small residuals for bias changes, and
+// turned a 0.2-0.5 deg heading into 3-6 deg; and each stop's zero-rate update then moved the heading and,
+// through the distance since, the position by metres.
+constexpr double kBiasInflation = 1.0;
 
 // The part every navigator shares: odometer, start, heading and height sources, stored calibration.
 CommonNavigatorConfig common_config_from(const Config& c) {

@@ -174,19 +174,26 @@ UpdateResult Ekf::update_zero_velocity() noexcept {
   return fuse<3>(EkfSensor::kZeroVelocity, Vec3(-h), H, Vec3::Constant(s2), -1);
 }
 
-UpdateResult Ekf::update_zero_rate() noexcept {
+UpdateResult Ekf::update_zero_rate(const Vec3& sample_sigma_radps) noexcept {
   EkfJacobian<3> H;
   const Vec3 h = zero_rate_model(x_, context_, &H);
-  const double s2 = config_.noise.zero_rate_radps * config_.noise.zero_rate_radps;
+  Vec3 variance;
+  for (int i = 0; i < 3; ++i) {
+    const double floor = config_.noise.zero_rate_radps;
+    const double sigma =
+        std::isfinite(sample_sigma_radps(i)) ? std::max(std::abs(sample_sigma_radps(i)), floor) : floor;
+    variance(i) = sigma * sigma;
+  }
   // The ZARU's noise is (minus) the white noise of the gyro output that the last prediction integrated into
   // the attitude: the update must not count that sample twice (predict() keeps the correlation, and each
   // scalar update, these three included, carries it forward for the components still to come). The shared
-  // part cannot exceed the configured variance: with R below the gyro's white-noise variance ARW^2 / dt
-  // (a configuration that contradicts the process noise) all of R is taken as gyro noise, scaling the
-  // correlation by R / (ARW^2 / dt), which keeps the joint covariance of error and noise positive.
+  // part cannot exceed the variance used: with R below the gyro's white-noise variance ARW^2 / dt (a
+  // configuration that contradicts the process noise) all of R is taken as gyro noise, scaling the
+  // correlation by the least R / (ARW^2 / dt), which keeps the joint covariance of error and noise positive.
   propagate_pending();  // the correlation and ARW^2 / dt are set there
-  if (s2 < gyro_noise_var_radps2_) gyro_noise_corr_ *= s2 / gyro_noise_var_radps2_;
-  return fuse<3>(EkfSensor::kZeroRate, Vec3(-h), H, Vec3::Constant(s2), -1, &gyro_noise_corr_);
+  const double least = variance.minCoeff();
+  if (least < gyro_noise_var_radps2_) gyro_noise_corr_ *= least / gyro_noise_var_radps2_;
+  return fuse<3>(EkfSensor::kZeroRate, Vec3(-h), H, variance, -1, &gyro_noise_corr_);
 }
 
 UpdateResult Ekf::update_baro(double height_m) noexcept {

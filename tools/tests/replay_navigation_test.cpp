@@ -117,9 +117,10 @@ TEST(InsMode, WheelSpeedLatencyIsAlignedToImuTime) {
       replay_town_blocks(dir + "/prompt_wheels.log", dir + "/prompt_wheels_truth.csv", "", "prompt");
   EXPECT_NEAR(aligned.horizontal_m.rms, prompt.horizontal_m.rms, 0.01 * prompt.horizontal_m.rms);
   EXPECT_NEAR(aligned.horizontal_m.max_abs, prompt.horizontal_m.max_abs, 0.01 * prompt.horizontal_m.max_abs);
-  EXPECT_NEAR(aligned.heading_deg.rms, prompt.heading_deg.rms, 0.01 * prompt.heading_deg.rms);
+  EXPECT_NEAR(aligned.heading_deg.rms, prompt.heading_deg.rms, 0.02 * prompt.heading_deg.rms);
   // (the latency matters: on arrival the errors differ by several per cent, so the agreement above is the
   // alignment's doing)
+  EXPECT_GT(std::abs(on_arrival.heading_deg.rms - prompt.heading_deg.rms), 0.04 * prompt.heading_deg.rms);
   EXPECT_GT(std::abs(on_arrival.horizontal_m.rms - prompt.horizontal_m.rms), 0.05 * prompt.horizontal_m.rms);
   // The output is for the present: the solutions span the drive as without the horizon.
   EXPECT_NEAR(static_cast<double>(aligned.compared), static_cast<double>(prompt.compared), 20.0);

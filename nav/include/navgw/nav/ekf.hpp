@@ -172,7 +172,10 @@ struct EkfMeasurementNoise {
   double nhc_lateral_mps = 0.05;
   double nhc_vertical_mps = 0.05;
   double zero_velocity_mps = 0.01;
-  double zero_rate_radps = 2.0e-4;  // mean rate over one IMU interval, includes vibration
+  // The least 1-sigma of the mean rate over one IMU interval at rest. The gyro's real scatter at rest (its
+  // white noise and the engine's vibration, which a grade's ARW does not describe) is larger on most units
+  // and is used instead when the caller measures it (update_zero_rate).
+  double zero_rate_radps = 2.0e-4;
   double baro_height_m = 0.5;
   double mag_heading_rad = 0.05;
   double odometry_yaw_rate_radps = 0.01;  // left/right scale mismatch dominates (nav-notes)
@@ -388,7 +391,12 @@ class Ekf {
   // EkfImuRange::constraint_holdoff_s of a clipped IMU increment nothing is fused (an empty result).
   UpdateResult update_odometer(double speed_mps, bool use_speed) noexcept;
   UpdateResult update_zero_velocity() noexcept;
-  UpdateResult update_zero_rate() noexcept;
+  // ZARU with the noise per axis the larger of EkfMeasurementNoise::zero_rate_radps and
+  // `sample_sigma_radps`, the standard deviation of the gyro's samples measured over the rest (the
+  // stationary detector's window): a noise taken below the sensor's real scatter turns every sample's noise
+  // into a bias correction, which the heading-bias correlation built since the last stop multiplies into
+  // the heading and the distance into the position.
+  UpdateResult update_zero_rate(const Vec3& sample_sigma_radps = Vec3::Zero()) noexcept;
   UpdateResult update_baro(double height_m) noexcept;
   UpdateResult update_mag_heading(double true_heading_rad) noexcept;
   UpdateResult update_gnss_position(const Geodetic& antenna, const Vec3& sigma_ned_m) noexcept;
