@@ -14,31 +14,15 @@ option(NAVGW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(NAVGW_BUILD_TESTS "Build unit and vcan tests" ON)
 option(NAVGW_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
 option(NAVGW_BUILD_FUZZERS "Build libFuzzer targets (clang only)" OFF)
-# The real and reference data sets (RAV4 log, CAN-logger drives, Groves' profiles) are read in place,
-# never copied into the tree. They sit next to the checkout (../shared/data) on our machines; elsewhere
-# pass -DNAVGW_SHARED_DATA=DIR or set the environment variable of that name.
-if(NOT DEFINED NAVGW_SHARED_DATA)
-  set(_navgw_data_candidates "$ENV{NAVGW_SHARED_DATA}" "${CMAKE_SOURCE_DIR}/../shared/data" "/work/shared/data")
-  set(_navgw_data "${CMAKE_SOURCE_DIR}/../shared/data")
-  foreach(_dir IN LISTS _navgw_data_candidates)
-    if(_dir AND EXISTS "${_dir}/comma2k19_rav4/can.log")
-      set(_navgw_data "${_dir}")
-      break()
-    endif()
-  endforeach()
-endif()
-set(NAVGW_SHARED_DATA "${_navgw_data}" CACHE PATH
-    "Directory of the shared real/reference data sets (read in place, never copied)")
-if(NAVGW_BUILD_TESTS AND NOT EXISTS "${NAVGW_SHARED_DATA}/comma2k19_rav4/can.log")
-  message(WARNING "navgw: the shared data sets were not found at '${NAVGW_SHARED_DATA}'; the real-data "
-                  "tests will fail (test shared_data.present says why). Pass -DNAVGW_SHARED_DATA=DIR.")
-endif()
-
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
 include(NavgwWarnings)
 include(NavgwSanitizers)
 include(NavgwTesting)
 include(NavgwFuzzing)
+include(NavgwTestData)
+if(NAVGW_BUILD_TESTS OR NAVGW_BUILD_BENCHMARKS)
+  navgw_mirror_testdata()
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
@@ -73,9 +57,21 @@ if(NAVGW_BUILD_TESTS)
   add_test(NAME architecture.pure_libraries
            COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/CheckPurity.cmake)
   set_tests_properties(architecture.pure_libraries PROPERTIES LABELS unit)
-  # Says plainly why the real-data tests fail when the data sets are not where the build looked.
-  add_test(NAME shared_data.present COMMAND test -r "${NAVGW_SHARED_DATA}/comma2k19_rav4/can.log"
-                                            -a -d "${NAVGW_SHARED_DATA}/groves_profiles"
-                                            -a -d "${NAVGW_SHARED_DATA}/css_canmod_gps")
-  set_tests_properties(shared_data.present PROPERTIES LABELS unit)
+  # The repository needs nothing outside itself: its HEAD, cloned where no other directory exists, builds
+  # and passes the tests that read testdata/ (cmake/SelfContainedClone.cmake). A test that reads testdata/
+  # belongs in this list (ctest name regexes; each must select at least one test of the clone).
+  set(navgw_real_data_tests
+      CandumpRealLogs RealDbc E2eRealData CodecGolden.Rav4 TimeoutMonitor.Rav4 DbcParser.LoadFromPath
+      DbcParser.LoadForUse GrovesProfiles PlanarIns.Groves ProfileTrajectory.CarProfile TrajectoryCsvReader.ReadsThe
+      PlanarNavigator.Rav4 MergeLogs.MergesTheRav4 TruthComparison.AGrovesProfile InsCliEndToEnd.ReproducesGroves
+      DbcDecode.ToyotaChecksums DbcDecode.EveryToyotaChecksum SimCli.GrovesProfile cli.dbc_decode_cli)
+  list(JOIN navgw_real_data_tests "|" navgw_real_data_regex)
+  add_test(NAME selfcontained.clone_real_data
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_BINARY_DIR}/selfcontained
+                   "-DGENERATOR=${CMAKE_GENERATOR}" -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                   "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}"
+                   -DTARGETS=can_protocol_tests,nav_tests,sim_tests,tools_tests,cli_tests,navgw
+                   "-DTESTS=${navgw_real_data_regex}" -DJOBS=2 -P ${CMAKE_SOURCE_DIR}/cmake/SelfContainedClone.cmake)
+  # Not "unit": it builds a second tree, so the sanitizer pass (ctest -L unit) leaves it to the release pass.
+  set_tests_properties(selfcontained.clone_real_data PROPERTIES LABELS selfcontained PROCESSORS 2 TIMEOUT 1800)
 endif()

@@ -21,7 +21,7 @@ jobs=${NAVGW_JOBS:-$(nproc)}
 packages="g++ clang clang-format cmake ninja-build pkg-config
   libboost-dev libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev libsystemd-dev libclang-rt-14-dev
-  can-utils python3 python3-can user-mode-linux kmod iproute2 procps"
+  can-utils python3 python3-can user-mode-linux kmod iproute2 procps xz-utils git"
 
 step() { printf '\n==> %s\n' "$*"; }
 

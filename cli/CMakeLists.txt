@@ -28,7 +28,7 @@ if(NAVGW_BUILD_TESTS)
   add_dependencies(cli_tests navgw)
   target_compile_definitions(cli_tests PRIVATE NAVGW_BINARY="$<TARGET_FILE:navgw>")
   add_test(NAME cli.dbc_decode_cli
-           COMMAND ${CMAKE_COMMAND} -DNAVGW=$<TARGET_FILE:navgw> -DDATA=${NAVGW_SHARED_DATA}
+           COMMAND ${CMAKE_COMMAND} -DNAVGW=$<TARGET_FILE:navgw> -DDATA=${NAVGW_TESTDATA}
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/dbc_decode_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/dbc_decode_cli.cmake)
   set_tests_properties(cli.dbc_decode_cli PROPERTIES LABELS unit)
 endif()

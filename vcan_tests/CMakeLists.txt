@@ -14,7 +14,7 @@ function(navgw_add_vcan_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main navgw::warnings)
   target_compile_definitions(${name} PRIVATE NAVGW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                                             NAVGW_SHARED_DATA="${NAVGW_SHARED_DATA}")
+                                             NAVGW_TESTDATA="${NAVGW_TESTDATA}")
   set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR "${NAVGW_VCAN_RUNNER};--timeout;120;--")
   gtest_discover_tests(${name}
     DISCOVERY_MODE PRE_TEST

@@ -18,7 +18,7 @@ namespace {
 
 const std::string& rav4_log() {
   static const std::string text = [] {
-    const std::string path = std::string(NAVGW_SHARED_DATA) + "/comma2k19_rav4/can.log";
+    const std::string path = std::string(NAVGW_TESTDATA) + "/comma2k19_rav4/can.log";
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error("cannot open " + path);
     std::stringstream ss;

@@ -18,7 +18,7 @@
 namespace navgw::can {
 namespace {
 
-const std::string kRavDir = std::string(NAVGW_SHARED_DATA) + "/comma2k19_rav4/";
+const std::string kRavDir = std::string(NAVGW_TESTDATA) + "/comma2k19_rav4/";
 
 std::shared_ptr<const Database> load_or_throw(const DbcParseResult& r) {
   if (!r.ok()) throw std::runtime_error(r.errors.front().to_string());

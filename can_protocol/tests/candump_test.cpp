@@ -20,7 +20,7 @@
 namespace navgw::can {
 namespace {
 
-const std::string kSharedData = NAVGW_SHARED_DATA;
+const std::string kTestData = NAVGW_TESTDATA;
 
 CandumpRecord parse_ok(std::string_view line) {
   CandumpRecord r;
@@ -682,7 +682,7 @@ TEST(CandumpWriter, StreamWriterWritesLines) {
   EXPECT_EQ(os.str(), "(0000000000.005000) can0 123#01\n");
 }
 
-// ---- the real logs in the shared data ----
+// ---- the real logs in testdata/ ----
 
 Outcome read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -692,7 +692,7 @@ Outcome read_file(const std::string& path) {
 }
 
 TEST(CandumpRealLogs, Rav4LogReadsWithoutBadLines) {
-  const Outcome o = read_file(kSharedData + "/comma2k19_rav4/can.log");
+  const Outcome o = read_file(kTestData + "/comma2k19_rav4/can.log");
   EXPECT_EQ(o.records.size(), 135'468U);
   EXPECT_TRUE(o.errors.empty());
   EXPECT_EQ(o.buses, (std::vector<std::string>{"can0", "can128", "can1", "can129"}));
@@ -720,10 +720,12 @@ TEST(CandumpRealLogs, CssCanmodLogsReadWithoutBadLines) {
     std::size_t extended;
     std::uint64_t payload_bytes;
   };
-  for (const Expected& e : {Expected{"session164.log", 292'097, 4'780, 2'286'792},
-                            Expected{"session165.log", 347'970, 5'685, 2'724'250}}) {
+  // The first 100,000 frames of each drive (testdata/css_canmod_gps/PROVENANCE.md); the expectations come
+  // from awk over the text: lines, 8-hex-digit ids, payload hex digits / 2.
+  for (const Expected& e : {Expected{"session164.log", 100'000, 1'655, 782'818},
+                            Expected{"session165.log", 100'000, 1'654, 782'862}}) {
     SCOPED_TRACE(e.file);
-    const Outcome o = read_file(kSharedData + "/css_canmod_gps/" + e.file);
+    const Outcome o = read_file(kTestData + "/css_canmod_gps/" + e.file);
     EXPECT_EQ(o.records.size(), e.frames);
     EXPECT_TRUE(o.errors.empty());
     EXPECT_EQ(o.buses, (std::vector<std::string>{"can1", "can2"}));
@@ -741,7 +743,7 @@ TEST(CandumpRealLogs, CssCanmodLogsReadWithoutBadLines) {
 TEST(CandumpRealLogs, Rav4LogRewritesByteForByte) {
   // candump -L pads the seconds to 10 digits ("%010lu"); the RAV4 log, converted from another format, has
   // 5. The rewrite must be the original with its seconds padded, and otherwise identical.
-  std::ifstream in(kSharedData + "/comma2k19_rav4/can.log", std::ios::binary);
+  std::ifstream in(kTestData + "/comma2k19_rav4/can.log", std::ios::binary);
   std::stringstream original;
   original << in.rdbuf();
   const std::string text = original.str();

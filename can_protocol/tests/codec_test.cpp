@@ -813,7 +813,7 @@ TEST(CodecDifferential, RandomRawValuesRoundTripThroughPhysical) {
 // Golden: the real RAV4 log against comma's own decoding of WHEEL_SPEEDS.
 
 TEST(CodecGolden, Rav4WheelSpeedsMatchCommasDecoding) {
-  const std::string dir = std::string(NAVGW_SHARED_DATA) + "/comma2k19_rav4/";
+  const std::string dir = std::string(NAVGW_TESTDATA) + "/comma2k19_rav4/";
   DbcParseResult dbc = load_dbc(dir + "toyota_rav4_2017.dbc");
   ASSERT_TRUE(dbc.ok());
   const Codec codec(dbc.database);

@@ -597,7 +597,7 @@ TEST(DbcParser, DiagnosticToStringHasFileLineColumn) {
 }
 
 TEST(DbcParser, LoadFromPathAndUnreadablePath) {
-  const DbcParseResult ok = load_dbc(NAVGW_SHARED_DATA "/css_canmod_gps/canmod-gps.dbc");
+  const DbcParseResult ok = load_dbc(NAVGW_TESTDATA "/css_canmod_gps/canmod-gps.dbc");
   EXPECT_TRUE(ok.ok());
   const DbcParseResult missing = load_dbc(NAVGW_TEST_OUTPUT_DIR "/does-not-exist.dbc");
   EXPECT_FALSE(missing.ok());
@@ -621,10 +621,9 @@ TEST(DbcParser, LoadForUseListsEveryErrorBelowTheCallersHeading) {
   // AND without a heading it counts the errors
   EXPECT_EQ(load_dbc_for_use(path).error.substr(0, path.size() + 12), path + ": 2 error(s)");
   // AND a good file gives its database and warnings, no error text
-  const DbcLoad good = load_dbc_for_use(NAVGW_SHARED_DATA "/css_canmod_gps/canmod-gps.dbc", "unused");
+  const DbcLoad good = load_dbc_for_use(NAVGW_TESTDATA "/css_canmod_gps/canmod-gps.dbc", "unused");
   EXPECT_TRUE(good.ok());
-  EXPECT_EQ(good.warnings.size(),
-            load_dbc(NAVGW_SHARED_DATA "/css_canmod_gps/canmod-gps.dbc").warnings.size());
+  EXPECT_EQ(good.warnings.size(), load_dbc(NAVGW_TESTDATA "/css_canmod_gps/canmod-gps.dbc").warnings.size());
   EXPECT_EQ(good.error, "");
 }
 

@@ -108,7 +108,7 @@ class RealDbc : public ::testing::TestWithParam<RealFile> {};
 
 TEST_P(RealDbc, LoadsWithoutErrorsAndRoundTrips) {
   const RealFile& f = GetParam();
-  const DbcParseResult r = load_dbc(std::string(NAVGW_SHARED_DATA) + "/" + f.path);
+  const DbcParseResult r = load_dbc(std::string(NAVGW_TESTDATA) + "/" + f.path);
   ASSERT_TRUE(r.ok()) << testing::all_diagnostics(r);
   EXPECT_TRUE(r.errors.empty());
   EXPECT_EQ(r.database->messages().size(), f.messages);
@@ -127,7 +127,7 @@ INSTANTIATE_TEST_SUITE_P(SharedData, RealDbc,
                          });
 
 TEST(RealDbc, ToyotaRav4ContentAndWarnings) {
-  const DbcParseResult r = load_dbc(NAVGW_SHARED_DATA "/comma2k19_rav4/toyota_rav4_2017.dbc");
+  const DbcParseResult r = load_dbc(NAVGW_TESTDATA "/comma2k19_rav4/toyota_rav4_2017.dbc");
   ASSERT_TRUE(r.ok());
   const Database& db = *r.database;
   // Three network comments from the merged opendbc sources, the first before VERSION.
@@ -159,7 +159,7 @@ TEST(RealDbc, ToyotaRav4ContentAndWarnings) {
 }
 
 TEST(RealDbc, CanmodGpsContentWithoutWarnings) {
-  const DbcParseResult r = load_dbc(NAVGW_SHARED_DATA "/css_canmod_gps/canmod-gps.dbc");
+  const DbcParseResult r = load_dbc(NAVGW_TESTDATA "/css_canmod_gps/canmod-gps.dbc");
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(r.warnings.empty()) << testing::all_diagnostics(r);
   const Message* pos = r.database->find_message(3, false);

@@ -16,7 +16,7 @@
 namespace navgw::can {
 namespace {
 
-const std::string kSharedData = NAVGW_SHARED_DATA;
+const std::string kTestData = NAVGW_TESTDATA;
 
 std::vector<std::uint8_t> bytes(std::string_view s) {
   return {s.begin(), s.end()};
@@ -370,7 +370,7 @@ std::map<std::uint32_t, std::size_t> toyota_checksum_bytes(const std::string& db
 
 TEST(E2eRealData, EveryToyotaChecksumInTheRav4LogValidates) {
   const std::map<std::uint32_t, std::size_t> checksum_bytes =
-      toyota_checksum_bytes(kSharedData + "/comma2k19_rav4/toyota_rav4_2017.dbc");
+      toyota_checksum_bytes(kTestData + "/comma2k19_rav4/toyota_rav4_2017.dbc");
   EXPECT_EQ(checksum_bytes.size(), 13U);
   std::map<std::uint32_t, E2eChecker> checkers;
   for (const auto& [id, byte] : checksum_bytes) {
@@ -380,7 +380,7 @@ TEST(E2eRealData, EveryToyotaChecksumInTheRav4LogValidates) {
     checkers.emplace(id, E2eChecker(p));
   }
 
-  std::ifstream in(kSharedData + "/comma2k19_rav4/can.log");
+  std::ifstream in(kTestData + "/comma2k19_rav4/can.log");
   CandumpReader reader(in);
   CandumpRecord r;
   std::size_t checked = 0;

@@ -17,7 +17,7 @@ namespace navgw::can {
 namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
-const std::string kSharedData = NAVGW_SHARED_DATA;
+const std::string kTestData = NAVGW_TESTDATA;
 
 TEST(CycleEstimator, MedianIgnoresLostFramesAndBursts) {
   CycleEstimator e;
@@ -162,8 +162,8 @@ TEST(TimeoutMonitor, IdsAreKeyedWithTheirFormat) {
 TEST(TimeoutMonitor, Rav4PowertrainReplayLearnsCyclesWithoutFalseTimeouts) {
   // GIVEN every can0 id of the RAV4 log registered with a learned cycle, fed from the log and polled every
   // 10 ms of log time
-  std::ifstream in(kSharedData + "/comma2k19_rav4/can.log");
-  ASSERT_TRUE(in) << kSharedData << "/comma2k19_rav4/can.log";
+  std::ifstream in(kTestData + "/comma2k19_rav4/can.log");
+  ASSERT_TRUE(in) << kTestData << "/comma2k19_rav4/can.log";
   CandumpReader reader(in);
   std::map<std::uint32_t, std::size_t> index;
   std::vector<CandumpRecord> frames;

@@ -364,7 +364,7 @@ TEST(SimCli, ScenarioSensorLatencyAndGnssSwitch) {
 }
 
 TEST(SimCli, GrovesProfileDrivesTheSimulatorAndItsGridIsEnforced) {
-  const std::string profile = std::string(NAVGW_SHARED_DATA) + "/groves_profiles/Profile_1.csv";
+  const std::string profile = std::string(NAVGW_TESTDATA) + "/groves_profiles/Profile_1.csv";
   const std::string truth = out_path("profile_truth.csv");
   const std::string log = out_path("profile.log");
   const std::string err = out_path("profile.err");

@@ -1,5 +1,5 @@
 #!/bin/sh
-# The second RAV4 example: the comma2k19 segment's own CAN log (../shared/data/comma2k19_rav4/can.log,
+# The second RAV4 example: the comma2k19 segment's own CAN log (testdata/comma2k19_rav4/can.log,
 # buses can0/can1/can128/can129) plus the logging phone's IMU and GNSS, recorded separately
 # (imu.csv, gnss.csv), turned into frames of dbc/vehicle_sensors.dbc on a bus of their own, can2:
 #
@@ -32,12 +32,11 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-build/release}
 case "$build" in /*) ;; *) build="$root/$build" ;; esac
 navgw="$build/cli/navgw"
-data=${NAVGW_SHARED_DATA:-$root/../shared/data}/comma2k19_rav4
+data=$root/testdata/comma2k19_rav4
 dbc="$root/dbc/vehicle_sensors.dbc"
 out="$build/examples/rav4_phone"
 
 [ -x "$navgw" ] || { echo "rav4_phone_imu.sh: $navgw not found: build first (./setup.sh build)" >&2; exit 1; }
-[ -f "$data/imu.csv" ] || { echo "rav4_phone_imu.sh: no $data/imu.csv (set NAVGW_SHARED_DATA)" >&2; exit 1; }
 mkdir -p "$out"
 
 encode() {  # encode CSV MESSAGE OUTPUT [options...]

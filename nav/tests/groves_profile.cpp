@@ -44,7 +44,7 @@ std::vector<NavState> read_groves_profile(const std::string& path) {
 }
 
 std::string groves_profile_path(int index) {
-  return std::string(NAVGW_SHARED_DATA) + "/groves_profiles/Profile_" + std::to_string(index) + ".csv";
+  return std::string(NAVGW_TESTDATA) + "/groves_profiles/Profile_" + std::to_string(index) + ".csv";
 }
 
 }  // namespace navgw::nav::test

@@ -38,7 +38,7 @@ struct Case {
 
 Case rav4() {
   return {kSource / "gateway/config/rav4.toml",
-          std::filesystem::path(NAVGW_SHARED_DATA) / "comma2k19_rav4/can.log"};
+          std::filesystem::path(NAVGW_TESTDATA) / "comma2k19_rav4/can.log"};
 }
 
 Case sim_1khz_imu() {

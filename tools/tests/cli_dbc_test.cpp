@@ -169,7 +169,7 @@ TEST(DbcDecode, BusBindingArguments) {
   EXPECT_THROW(FrameDecoder({}, {}), InputError);
 }
 
-const std::string kRav4 = std::string(NAVGW_SHARED_DATA) + "/comma2k19_rav4/";
+const std::string kRav4 = std::string(NAVGW_TESTDATA) + "/comma2k19_rav4/";
 
 TEST(DbcDecode, ToyotaChecksumsAreCheckedAndFlagged) {
   DecodeOptions options;

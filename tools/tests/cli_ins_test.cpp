@@ -221,7 +221,7 @@ nav::NavState to_nav_state(const TrajectoryPoint& p) {
 
 TEST(InsCliEndToEnd, ReproducesGrovesProfile1WithBothMechanizations) {
   const TrajectoryLoad profile =
-      load_trajectory_csv(std::string(NAVGW_SHARED_DATA) + "/groves_profiles/Profile_1.csv");
+      load_trajectory_csv(std::string(NAVGW_TESTDATA) + "/groves_profiles/Profile_1.csv");
   ASSERT_TRUE(profile.ok()) << profile.error->to_string("Profile_1.csv");
   std::vector<nav::NavState> truth;
   for (const TrajectoryPoint& p : profile.points)

@@ -449,7 +449,7 @@ TEST(MergeLogs, InterleavesByTimeKeepsEveryLineAndBreaksTiesByInputOrder) {
 
 TEST(MergeLogs, MergesTheRav4LogWithAnEncodedSensorLosingNoLine) {
   // The car's real log (135,468 frames on 4 buses) and 500 phone-IMU frames encoded from imu.csv.
-  std::ifstream imu(std::string(NAVGW_SHARED_DATA) + "/comma2k19_rav4/imu.csv");
+  std::ifstream imu(std::string(NAVGW_TESTDATA) + "/comma2k19_rav4/imu.csv");
   std::string head;
   std::string line;
   for (int i = 0; i < 501 && std::getline(imu, line); ++i)
@@ -461,7 +461,7 @@ TEST(MergeLogs, MergesTheRav4LogWithAnEncodedSensorLosingNoLine) {
   o.e2e = true;
   const std::string phone = encode(o, head);
 
-  std::ifstream car(std::string(NAVGW_SHARED_DATA) + "/comma2k19_rav4/can.log", std::ios::binary);
+  std::ifstream car(std::string(NAVGW_TESTDATA) + "/comma2k19_rav4/can.log", std::ios::binary);
   std::istringstream phone_in(phone);
   const std::vector<MergeInput> inputs{{"can.log", &car}, {"phone.log", &phone_in}};
   std::ostringstream out;

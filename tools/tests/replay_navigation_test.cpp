@@ -173,29 +173,19 @@ TEST(InsMode, NeedsAnImuOrAnEscYawRate) {
   }
 }
 
-// The RAV4 example (gateway/config/rav4_ins.toml) with its relative paths made absolute.
-std::string rav4_config(const std::string& shared_data) {
-  std::string text = test::shipped_config_text("rav4_ins.toml");
-  test::replace_all(text, "../../../shared/data", shared_data);
-  test::replace_all(text, "../../dbc/", std::string(NAVGW_SOURCE_DIR) + "/dbc/");
-  return test::write_test_config(text, "rav4_ins.toml");
-}
-
 // GIVEN the real RAV4 segment with the car's wheel speeds and ESC yaw rate (offset ~0.4 deg/s) and the
 // phone's GNSS as CAN frames (docs/examples/rav4_phone_imu.sh), GNSS used for the first 20 s only,
 // WHEN replayed with the planar filter, THEN the final horizontal error is below the fusion issue's goal
 // of 0.3 % of the 1.01 km (measured 0.193 %, docs/accuracy.md; dead reckoning without GNSS: 7.3 %).
 TEST(PlanarNavigator, Rav4SegmentWithTwentySecondsOfGnssEndsWithinPointThreePercent) {
-  const std::string shared = NAVGW_SHARED_DATA;
   const std::filesystem::path build = std::filesystem::path(NAVGW_BINARY).parent_path().parent_path();
   const std::string script = std::string(NAVGW_SOURCE_DIR) + "/docs/examples/rav4_phone_imu.sh";
-  const std::string command =
-      "NAVGW_SHARED_DATA='" + shared + "' '" + script + "' '" + build.string() + "' >/dev/null";
+  const std::string command = "'" + script + "' '" + build.string() + "' >/dev/null";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
-  const Config config = load_config(rav4_config(shared));
+  const Config config = load_config(std::string(NAVGW_SOURCE_DIR) + "/gateway/config/rav4_ins.toml");
   ReplayOptions o;
   o.log = build / "examples/rav4_phone/can_phone.log";
-  o.truth = shared + "/comma2k19_rav4/truth.csv";
+  o.truth = std::string(NAVGW_TESTDATA) + "/comma2k19_rav4/truth.csv";
   o.out_dir = std::string(NAVGW_TEST_OUTPUT_DIR) + "/rav4_ins";
   const ReplayResult r = run_replay(config, o);
   ASSERT_TRUE(r.truth.has_value());

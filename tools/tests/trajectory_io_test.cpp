@@ -94,9 +94,9 @@ TEST(TrajectoryCsv, YawIsWrittenInTheGrovesRangeMinus180To180) {
 }
 
 TEST(TrajectoryCsvReader, ReadsTheHeaderlessGrovesProfiles) {
-  // Profile_1: the car with two 90-degree turns, 60 s at 100 Hz, no header (../shared/data/groves_profiles)
+  // Profile_1: the car with two 90-degree turns, 60 s at 100 Hz, no header (testdata/groves_profiles)
   const TrajectoryLoad load =
-      load_trajectory_csv(std::string(NAVGW_SHARED_DATA) + "/groves_profiles/Profile_1.csv");
+      load_trajectory_csv(std::string(NAVGW_TESTDATA) + "/groves_profiles/Profile_1.csv");
   ASSERT_TRUE(load.ok()) << load.error->to_string("Profile_1.csv");
   ASSERT_EQ(load.points.size(), 6001U);
   EXPECT_EQ(load.points.front().t_s, 0.0);
@@ -106,7 +106,7 @@ TEST(TrajectoryCsvReader, ReadsTheHeaderlessGrovesProfiles) {
 }
 
 TEST(TrajectoryCsvReader, ReadsTheRav4TruthWithItsHeader) {
-  std::ifstream in(std::string(NAVGW_SHARED_DATA) + "/comma2k19_rav4/truth.csv");
+  std::ifstream in(std::string(NAVGW_TESTDATA) + "/comma2k19_rav4/truth.csv");
   TrajectoryCsvReader reader(in);
   TrajectoryPoint p;
   ASSERT_EQ(reader.next(p), TrajectoryRead::kPoint);

@@ -201,7 +201,7 @@ TEST(TruthComparison, AGrovesProfileAgainstItselfHasNoErrorAndItsPublishedLength
   // Profile_1 (car, two 90-degree turns): the README gives 1,023 m. Solutions at the profile's own
   // points, shifted by half a sample, only see the linear interpolation error of a 100 Hz car track.
   const TrajectoryLoad load =
-      load_trajectory_csv(std::string(NAVGW_SHARED_DATA) + "/groves_profiles/Profile_1.csv");
+      load_trajectory_csv(std::string(NAVGW_TESTDATA) + "/groves_profiles/Profile_1.csv");
   ASSERT_TRUE(load.ok());
   TruthComparison cmp(load.points);
   for (std::size_t i = 0; i + 1 < load.points.size(); ++i) {

@@ -1,6 +1,6 @@
 // Trajectory files: streaming writers for the replay outputs and a reader for reference trajectories.
 //
-//   trajectory.csv      the Groves profile layout of ../shared/data (README there), with a header row:
+//   trajectory.csv      the Groves profile layout (testdata/groves_profiles/README.md), with a header row:
 //                         t,lat_deg,lon_deg,h_m,vn,ve,vd,roll_deg,pitch_deg,yaw_deg
 //                       geodetic WGS84 degrees, ellipsoidal height in metres, NED velocity in m/s, Euler
 //                       angles of the body (x forward, y right, z down) in degrees with yaw clockwise from
