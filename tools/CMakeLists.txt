@@ -39,6 +39,7 @@ if(NAVGW_BUILD_TESTS)
       tests/trajectory_io_test.cpp
       tests/truth_compare_test.cpp
       tests/replay_time_gap_test.cpp
+      tests/independent_drive_test.cpp
       tests/summary_test.cpp
       tests/plots_test.cpp
       tests/replay_files_test.cpp
