@@ -69,7 +69,7 @@ NavMode VehicleInputs::filter_mode(double t_s, bool usable, bool moved) const no
   if (!usable) return NavMode::kInvalid;
   if (!moved) return NavMode::kAligning;
   if (t_s - last_gnss_t_s_ <= kUsedHoldS) return NavMode::kNavigating;
-  return NavMode::kDeadReckoning;
+  return NavMode::kCoasting;
 }
 
 }  // namespace navgw::gw

@@ -154,7 +154,7 @@ TEST(PlanarNavigator, GnssCalibratesTheEscYawRateThenTheFilterDeadReckonsOnIt) {
   EXPECT_GT(with_gnss.odo_test_ratio, 0.0);
   EXPECT_EQ(with_gnss.gnss_rejects, 0U);
   EXPECT_EQ(with_gnss.filter_resets, 0U);
-  EXPECT_EQ(end.mode, NavMode::kDeadReckoning);
+  EXPECT_EQ(end.mode, NavMode::kCoasting);
   EXPECT_EQ(end.valid & kNumericalFault, 0);
   EXPECT_EQ(end.valid & kAttitudeValid, 0);  // roll and pitch are not estimated
   for (std::uint8_t bit : {kHeadingValid, kVelocityValid, kPositionValid, kCalibrationValid})

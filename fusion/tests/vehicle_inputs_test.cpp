@@ -95,12 +95,12 @@ TEST(VehicleInputs, TheFiltersModeFollowsUsabilityMotionAndGnss) {
   VehicleInputs inputs(nav::OdometryConfig{});
   EXPECT_EQ(inputs.filter_mode(10.0, false, true), NavMode::kInvalid);
   EXPECT_EQ(inputs.filter_mode(10.0, true, false), NavMode::kAligning);
-  EXPECT_EQ(inputs.filter_mode(10.0, true, true), NavMode::kDeadReckoning);  // no GNSS yet
+  EXPECT_EQ(inputs.filter_mode(10.0, true, true), NavMode::kCoasting);  // no GNSS yet
   GnssOutcome used;
   used.used = true;
   inputs.note_gnss(10.0, used);
   EXPECT_EQ(inputs.filter_mode(10.0 + kUsedHoldS, true, true), NavMode::kNavigating);
-  EXPECT_EQ(inputs.filter_mode(10.1 + kUsedHoldS, true, true), NavMode::kDeadReckoning);
+  EXPECT_EQ(inputs.filter_mode(10.1 + kUsedHoldS, true, true), NavMode::kCoasting);
   EXPECT_DOUBLE_EQ(inputs.dead_reckoning_s(12.0, 0.0), 2.0);
   EXPECT_DOUBLE_EQ(inputs.dead_reckoning_s(12.0, 11.0), 1.0);  // started after the last fix
   // AND a rejected fix shows in the events, without counting as used

@@ -105,7 +105,8 @@ bool storable(const Solution& s) noexcept {
   const double lon_deg = s.lon_rad * kRadToDeg;
   const double heading_deg = s.heading_rad * kRadToDeg;
   // Written with 9, 3 and 4 decimals: a value at a bound stays inside it (NaN fails every comparison).
-  return (s.mode == NavMode::kNavigating || s.mode == NavMode::kDeadReckoning) &&
+  return (s.mode == NavMode::kNavigating || s.mode == NavMode::kCoasting ||
+          s.mode == NavMode::kDeadReckoning) &&
          (s.valid & kPositionValid) != 0 && (s.valid & kHeadingValid) != 0 &&
          (s.valid & kNumericalFault) == 0 && std::abs(lat_deg) < p.latitude_deg - 1e-9 &&
          std::abs(lon_deg) <= p.longitude_deg && s.h_m >= p.height_min_m && s.h_m <= p.height_max_m &&

@@ -11,7 +11,7 @@
 // the filter (ZUPT/ZARU at rest, GNSS velocity when driving). A vehicle that is already moving starts from
 // a GNSS fix with velocity instead: heading from the GNSS course, level from the specific force. Mode:
 // kInitialising before that, kAligning while at rest before the first motion, kNavigating with GNSS used in
-// the last 3 s, kDeadReckoning otherwise, kInvalid on a numerical fault or an IMU timeout.
+// the last 3 s, kCoasting otherwise, kInvalid on a numerical fault or an IMU timeout.
 #pragma once
 
 #include <array>

@@ -6,7 +6,7 @@
 //
 // Life cycle: the filter starts once a position (configured, or the first GNSS fix) and a heading
 // (configured, the magnetometer, or the GNSS course at speed) are known. Mode: kInitialising before that,
-// kAligning until the vehicle first moves, kNavigating with GNSS used in the last 3 s, kDeadReckoning
+// kAligning until the vehicle first moves, kNavigating with GNSS used in the last 3 s, kCoasting
 // otherwise, kInvalid on a numerical fault or a yaw-rate timeout.
 #pragma once
 

@@ -14,17 +14,21 @@ enum class FilterKind : std::uint8_t { kDeadReckoning = 0, kStrapdown = 1, kPlan
 
 // The solution mode of the status frame (dbc/nav_output.dbc NAV_MODE).
 enum class NavMode : std::uint8_t {
-  kInitialising = 0,   // no position/heading yet
-  kAligning = 1,       // levelling / bias learning at rest
-  kNavigating = 2,     // aided solution (filter with absolute aiding, or dead reckoning from a known start)
-  kDeadReckoning = 3,  // unaided or degraded: dead reckoning, accuracy growing
-  kInvalid = 4,        // outputs must not be used
+  kInitialising = 0,  // no position/heading yet
+  kAligning = 1,      // levelling / bias learning at rest
+  kNavigating = 2,    // aided solution (filter with absolute aiding, or dead reckoning from a known start)
+  kDeadReckoning =
+      3,         // the dead-reckoning navigator (wheels and gyro) carries the solution, accuracy growing
+  kInvalid = 4,  // outputs must not be used
+  // The Kalman filter without absolute aiding (no GNSS used in the last 3 s): its calibrated sensors and
+  // constraints carry it, accuracy growing. Distinct from kDeadReckoning, the fallback navigator.
+  kCoasting = 5,
 };
-inline constexpr std::size_t kNavModeCount = 5;
+inline constexpr std::size_t kNavModeCount = 6;
 
 // The VAL_ label of nav_output.dbc's NAV_MODE for `mode` ("initialising", "aligning", "navigating",
-// "dead_reckoning", "invalid"): the one spelling of a mode in the health log line, GeoJSON and summary.json,
-// so that what a person reads matches what `navgw dbc decode` shows for the status frame.
+// "dead_reckoning", "invalid", "coasting"): the one spelling of a mode in the health log line, GeoJSON and
+// summary.json, so that what a person reads matches what `navgw dbc decode` shows for the status frame.
 [[nodiscard]] constexpr std::string_view mode_name(NavMode mode) noexcept {
   switch (mode) {
     case NavMode::kInitialising:
@@ -37,6 +41,8 @@ inline constexpr std::size_t kNavModeCount = 5;
       return "dead_reckoning";
     case NavMode::kInvalid:
       return "invalid";
+    case NavMode::kCoasting:
+      return "coasting";
   }
   return "invalid";
 }
