@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -203,6 +205,63 @@ TEST(InsNavigator, LateGnssWithItsAgeCalibratesTheOdometerAsGnssOnTime) {
   const nav::Vec3 d = nav::ned_from_geodetic({late.lat_rad, late.lon_rad, late.h_m},
                                              {on_time.lat_rad, on_time.lon_rad, on_time.h_m});
   EXPECT_LT(std::hypot(d.x(), d.y()), 0.1);
+}
+
+// GIVEN a perfect IMU (no bias, noise, scale factor, cross-coupling or quantization), the simulator's real
+// wheels (radius errors, noise) and baro, the exact initial heading with the default 2 deg sigma and no
+// GNSS or magnetometer, on a drive with a stop, turns and straights
+// WHEN the strapdown filter navigates
+// THEN its heading never moves away from the truth: nothing observes the absolute heading, and every
+// update that moved it would feed it information that is not there (issue #12; before the unaided heading
+// became a consider state of the yaw-invariant updates, ekf.hpp, the odometer, constraints and baro moved
+// it by 0.1 deg and took its sigma from 2.0 to 1.76 deg); its sigma does not shrink either.
+TEST(InsNavigator, WithAPerfectImuAndNoAbsoluteAidingTheExactHeadingDoesNotMove) {
+  nav::TrajectorySpec spec = drive();
+  spec.segments.push_back(nav::SpeedSegment{0.0, 2.0});
+  spec.segments.push_back(nav::StopSegment{10.0, false});
+  spec.segments.push_back(nav::SpeedSegment{10.0, 2.0});
+  spec.segments.push_back(nav::TurnSegment{nav::TurnDirection::kLeft, 20.0, 180.0 * kDegToRad, 1.0});
+  spec.segments.push_back(nav::StraightSegment{300.0, 0.0});
+  nav::TrajectoryBuildResult built = nav::SegmentTrajectory::build(spec);
+  ASSERT_TRUE(built.ok());
+  nav::TrajectorySampler sampler(*built.trajectory);
+  nav::SimulatorConfig sc = nav::default_simulator_config(nav::ImuGrade::kIndustrial);
+  sc.imu.gyro = nav::InertialTriadErrors{};
+  sc.imu.accel = nav::InertialTriadErrors{};
+  sc.imu.gyro_g_sensitivity_sigma = 0.0;
+  nav::VehicleSimulator sim(sampler, sc, 11);
+
+  InsNavigatorConfig config;
+  config.common.odometry.geometry = spec.vehicle.geometry;
+  config.common.initial_position = spec.start.pos;
+  config.common.initial_heading_rad = spec.start.heading_rad;
+  config.common.initial_heading_sigma_rad = 2.0 * kDegToRad;
+  config.common.has_baro = true;
+  InsNavigator navigator(config);
+
+  nav::SimEpoch e;
+  nav::VehicleTruth truth;
+  double worst_rad = 0.0;
+  double least_sigma_rad = 1.0;
+  std::size_t compared = 0;
+  while (sim.next(e) == nav::SimStatus::kOk) {
+    feed_imu_and_wheels(navigator, e);
+    if (e.has(nav::SimStream::kBaro)) navigator.update(BaroSample{e.t_s, e.baro.pressure_pa});
+    if (!e.has(nav::SimStream::kTruth)) continue;
+    truth = e.truth;
+    Solution s;
+    navigator.fill(e.t_s, s);
+    if ((s.valid & kHeadingValid) == 0) continue;
+    ++compared;
+    const double error = nav::wrap_pi(s.heading_rad - nav::euler_from_dcm(truth.nav.C_b_n).yaw_rad);
+    worst_rad = std::max(worst_rad, std::abs(error));
+    least_sigma_rad = std::min(least_sigma_rad, s.sigma_heading_rad);
+  }
+  std::printf("perfect IMU: worst heading error %.4f deg over %zu solutions, least sigma %.3f deg\n",
+              worst_rad / kDegToRad, compared, least_sigma_rad / kDegToRad);
+  EXPECT_GT(compared, 10'000U);
+  EXPECT_LT(worst_rad, 0.02 * kDegToRad);
+  EXPECT_GT(least_sigma_rad, 0.95 * 2.0 * kDegToRad);
 }
 
 TEST(InsNavigator, AStoredMountingYawTurnsTheImuAttitudeNotTheVehicleHeading) {

@@ -51,6 +51,7 @@ void Ekf::initialize(const EkfInitialState& initial) noexcept {
   bad_imu_ = non_positive_variance_ = ceiling_hit_ = false;
   clipped_imu_increments_ = 0;
   clipped_at_s_ = -std::numeric_limits<double>::infinity();
+  absolute_heading_t_s_ = -std::numeric_limits<double>::infinity();
   initialized_ = true;
   condition_covariance();
 }
@@ -101,9 +102,22 @@ UpdateResult Ekf::fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& inno
                        const Eigen::Matrix<double, kStateCount, M>* noise_corr) noexcept {
   if (!initialized_) return {};
   propagate_pending();
+  static const EkfVector kHeadingConsidered = [] {
+    EkfVector m = EkfVector::Ones();
+    m(kAtt + 2) = 0.0;
+    return m;
+  }();
+  // The measurements a rotation of the whole solution about the vertical leaves unchanged.
+  const bool yaw_invariant = sensor == EkfSensor::kOdometer || sensor == EkfSensor::kNonHolonomic ||
+                             sensor == EkfSensor::kZeroVelocity || sensor == EkfSensor::kOdometryYawRate ||
+                             sensor == EkfSensor::kBaro;
+  const EkfVector* mask = yaw_invariant && !heading_aided() ? &kHeadingConsidered : nullptr;
   const UpdateResult result = kalman::fuse<kStateCount, M, 3>(
       P_, dx_, health_[sensor_index(sensor)], config_.gates[sensor_index(sensor)], innovation, H, variance,
-      reset_state, noise_corr, &gyro_noise_corr_);
+      reset_state, noise_corr, &gyro_noise_corr_, mask);
+  const bool absolute = sensor == EkfSensor::kGnssPosition || sensor == EkfSensor::kGnssVelocity ||
+                        sensor == EkfSensor::kMagHeading;
+  if (absolute && result.fused > 0) absolute_heading_t_s_ = imu_t_s_;
   apply_feedback();
   return result;
 }
@@ -119,6 +133,10 @@ void Ekf::apply_feedback() noexcept {
 void Ekf::condition_covariance() noexcept {
   kalman::condition<kStateCount>(P_, config_.sigma_floor, config_.sigma_ceiling, non_positive_variance_,
                                  ceiling_hit_);
+}
+
+bool Ekf::heading_aided() const noexcept {
+  return imu_t_s_ - absolute_heading_t_s_ <= kAbsoluteHeadingHoldS;
 }
 
 double Ekf::horizontal_sigma_m() const noexcept {
@@ -174,9 +192,22 @@ UpdateResult Ekf::update_zero_velocity() noexcept {
   return fuse<3>(EkfSensor::kZeroVelocity, Vec3(-h), H, Vec3::Constant(s2), -1);
 }
 
+namespace {
+constexpr double kGyrocompassingBiasRadps = 0.01 * wgs84::kEarthRate_radps;
+}  // namespace
+
 UpdateResult Ekf::update_zero_rate(const Vec3& sample_sigma_radps) noexcept {
   EkfJacobian<3> H;
   const Vec3 h = zero_rate_model(x_, context_, &H);
+  // The heading's share of the Earth rate's projection C_n_b omega_ie is gyrocompassing: omega_ie cos L, 5e-5
+  // rad/s per rad of heading at 48 deg, against which a gyro bias b reads as b / (omega_ie cos L) rad of
+  // heading. Below a bias wander of 1 % of the Earth rate (0.15 deg/h: tactical and navigation grades) that
+  // is a heading of better than ~0.6 deg and the update uses it; a MEMS unit's bias (2-10 deg/h) would make
+  // it tens of degrees, and a filter reading the heading from it while unaided takes the horizontal biases
+  // for heading. The update then still corrects the heading through the bias it measures (the heading error
+  // that bias built since the last stop).
+  if (!heading_aided() && !(config_.process.gyro_bias_sigma_radps < kGyrocompassingBiasRadps))
+    H.col(kAtt + 2).setZero();
   Vec3 variance;
   for (int i = 0; i < 3; ++i) {
     const double floor = config_.noise.zero_rate_radps;

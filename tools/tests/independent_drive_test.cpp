@@ -5,8 +5,8 @@
 // validity bound lifted (every solution compared) and, for the GNSS case, [inputs.gnss] with
 // stop_after_s = 300. Issue #12's protocol and goals: GNSS for 300 s then none, final horizontal error
 // over the distance driven after 300 s <= 1.5 % and heading error while moving <= 1.5 deg after 300 s; no
-// GNSS with the exact start <= 2 %; and at rest the solution never moves by more than its own accuracy
-// change can explain.
+// GNSS with the exact start <= 2 %; and over every stop the solution moves by no more than 3 sigma of the
+// accuracy it gained there (issue #12 point 1: the jumps of metres at rest).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -93,14 +93,25 @@ const Drive& drive() {
   return d;
 }
 
+double horizontal_distance_m(const Solution& a, const Solution& b) {
+  const nav::RadiiOfCurvature r = nav::radii_of_curvature(a.lat_rad);
+  const double d_n = (a.lat_rad - b.lat_rad) * (r.R_N_m + a.h_m);
+  const double d_e = (a.lon_rad - b.lon_rad) * (r.R_E_m + a.h_m) * std::cos(a.lat_rad);
+  return std::hypot(d_n, d_e);
+}
+
 struct Score {
   double final_error_m = 0.0;
   double scored_distance_m = 0.0;
   double max_heading_error_rad = 0.0;
   double worst_rest_step_m = 0.0;
-  double worst_rest_step_ratio = 0.0;  // step / its bound
-  double worst_rest_step_t_s = 0.0;
+  std::size_t rest_steps = 0;
   std::size_t rest_steps_beyond_bound = 0;
+  double worst_rest_step_ratio = 0.0;
+  std::size_t stops = 0;
+  double worst_stop_ratio = 0.0;  // displacement over a stop / its bound
+  double worst_stop_t_s = 0.0;    // ... the end of that stop
+  std::size_t stops_beyond_bound = 0;
   std::size_t compared = 0;
 };
 
@@ -127,6 +138,19 @@ Score run(bool gnss, double score_from_s) {
   Score score;
   Solution previous;
   bool have_previous = false;
+  Solution stop_start;
+  bool in_stop = false;
+  double stop_end_ratio = 0.0;
+  double stop_end_t_s = 0.0;
+  const auto finish_stop = [&] {
+    ++score.stops;
+    if (stop_end_ratio > score.worst_stop_ratio) {
+      score.worst_stop_ratio = stop_end_ratio;
+      score.worst_stop_t_s = stop_end_t_s;
+    }
+    if (stop_end_ratio > 1.0) ++score.stops_beyond_bound;
+    in_stop = false;
+  };
   pipeline.set_observer([&](const Solution& s) {
     if (s.mode == NavMode::kInitialising || s.mode == NavMode::kInvalid) return;
     if (s.t_s < truth.truth().front().t_s || s.t_s > truth.truth().back().t_s) return;
@@ -140,24 +164,37 @@ Score run(bool gnss, double score_from_s) {
     if (s.t_s >= score_from_s && speed > kMovingSpeedMps)
       score.max_heading_error_rad =
           std::max(score.max_heading_error_rad, std::abs(nav::wrap_pi(s.heading_rad - p.yaw_rad)));
-    if (have_previous && speed < kRestSpeedMps && s.filter == previous.filter) {
-      // A step at rest is the filter's correction (nothing is integrated at rest): its size is bounded by
-      // the accuracy that correction bought, 3 sqrt(sigma_before^2 - sigma_after^2) (for a consistent
-      // Kalman update the correction's covariance is P- - P+).
-      const nav::RadiiOfCurvature rs = nav::radii_of_curvature(s.lat_rad);
-      const double d_n = (s.lat_rad - previous.lat_rad) * (rs.R_N_m + s.h_m);
-      const double d_e = (s.lon_rad - previous.lon_rad) * (rs.R_E_m + s.h_m) * std::cos(s.lat_rad);
-      const double step = std::hypot(d_n, d_e);
-      const double var_before =
-          previous.sigma_north_m * previous.sigma_north_m + previous.sigma_east_m * previous.sigma_east_m;
-      const double var_after = s.sigma_north_m * s.sigma_north_m + s.sigma_east_m * s.sigma_east_m;
-      const double bound = 3.0 * std::sqrt(std::max(var_before - var_after, 0.0)) + kStepResolutionM;
+    const double var_h = s.sigma_north_m * s.sigma_north_m + s.sigma_east_m * s.sigma_east_m;
+    const bool at_rest = speed < kRestSpeedMps;
+    if (at_rest && have_previous) {
+      const double step = horizontal_distance_m(s, previous);
       score.worst_rest_step_m = std::max(score.worst_rest_step_m, step);
-      if (step / bound > score.worst_rest_step_ratio) {
-        score.worst_rest_step_ratio = step / bound;
-        score.worst_rest_step_t_s = s.t_s;
+      if (s.filter == previous.filter) {
+        // One correction's step against 3 sigma of what it took off the solution's accuracy.
+        const double var_before =
+            previous.sigma_north_m * previous.sigma_north_m + previous.sigma_east_m * previous.sigma_east_m;
+        const double ratio = step / (3.0 * std::sqrt(std::max(var_before - var_h, 0.0)) + kStepResolutionM);
+        ++score.rest_steps;
+        if (ratio > 1.0) ++score.rest_steps_beyond_bound;
+        score.worst_rest_step_ratio = std::max(score.worst_rest_step_ratio, ratio);
       }
-      if (step > bound) ++score.rest_steps_beyond_bound;
+      // A stop starts at the last solution before it (the one the stop's corrections move away from); a
+      // hand-over between navigators (the fallback's solution until the filter starts) starts it afresh.
+      if (in_stop && s.filter != stop_start.filter) finish_stop();
+      if (!in_stop) {
+        stop_start = s.filter == previous.filter ? previous : s;
+        in_stop = true;
+      }
+      // Nothing is integrated at rest: the solution moves only by the filter's corrections, whose
+      // covariance for a consistent Kalman filter is what they took off the solution's own, P(start) -
+      // P(now). The displacement since the stop's start is held to 3 sigma of that.
+      const double var_start = stop_start.sigma_north_m * stop_start.sigma_north_m +
+                               stop_start.sigma_east_m * stop_start.sigma_east_m;
+      stop_end_ratio = horizontal_distance_m(s, stop_start) /
+                       (3.0 * std::sqrt(std::max(var_start - var_h, 0.0)) + kStepResolutionM);
+      stop_end_t_s = s.t_s;
+    } else if (in_stop) {
+      finish_stop();
     }
     previous = s;
     have_previous = true;
@@ -165,16 +202,33 @@ Score run(bool gnss, double score_from_s) {
   const auto sink = [](std::int64_t, const can::Frame&) {};
   for (const can::TimedFrame& f : drive().frames)
     pipeline.on_frame(0, f, sink);
+  if (in_stop) finish_stop();
   score.scored_distance_m =
       truth.truth_distance_to(truth.truth().back().t_s) - truth.truth_distance_to(score_from_s);
   std::printf(
       "%s: final %.2f m over %.0f m = %.3f %%, max heading error while moving %.2f deg, largest step at "
-      "rest %.2f m (worst %.2f of its bound at %.2f s, %zu beyond), %zu solutions\n",
+      "rest %.2f m (%zu of %zu steps beyond 3 sigma of their own change, worst %.2f); %zu stops, the largest "
+      "displacement over one %.2f of its bound (stop ending %.2f s), %zu "
+      "beyond; %zu solutions\n",
       gnss ? "GNSS 300 s then none" : "no GNSS, exact start", score.final_error_m, score.scored_distance_m,
       100.0 * score.final_error_m / score.scored_distance_m, score.max_heading_error_rad / kDeg,
-      score.worst_rest_step_m, score.worst_rest_step_ratio, score.worst_rest_step_t_s,
-      score.rest_steps_beyond_bound, score.compared);
+      score.worst_rest_step_m, score.rest_steps_beyond_bound, score.rest_steps, score.worst_rest_step_ratio,
+      score.stops, score.worst_stop_ratio, score.worst_stop_t_s, score.stops_beyond_bound, score.compared);
   return score;
+}
+
+// At rest nothing is integrated: the solution moves only by the filter's corrections, and a consistent
+// Kalman update's correction has the covariance it takes off the solution's, P- - P+. Two checks: over every
+// stop the displacement stays within 3 sigma of the accuracy the stop gained; and no single 10 ms step
+// exceeds 1.25 x 3 sigma of its own accuracy change (a step's ratio to 3 sigma is at most 5/3 when the 5
+// sigma gate lets its innovation through; before the fix of the zero-rate update's noise the worst steps,
+// 15.7 and 16.3 m, reached 1.49 and 1.45, with 12 and 22 of the 9,909 steps at rest beyond 3 sigma; after
+// it the worst is 0.99 and none is beyond).
+void expect_consistent_at_rest(const Score& s) {
+  EXPECT_GE(s.stops, 6U);
+  EXPECT_EQ(s.stops_beyond_bound, 0U);
+  EXPECT_GT(s.rest_steps, 5'000U);
+  EXPECT_LT(s.worst_rest_step_ratio, 1.25);
 }
 
 TEST(IndependentDrive, ConsumerImuGnssForFiveMinutesThenNoneMeetsTheGoals) {
@@ -182,14 +236,14 @@ TEST(IndependentDrive, ConsumerImuGnssForFiveMinutesThenNoneMeetsTheGoals) {
   EXPECT_GT(s.compared, 70'000U);
   EXPECT_LT(s.final_error_m / s.scored_distance_m, 0.015);
   EXPECT_LT(s.max_heading_error_rad, 1.5 * kDeg);
-  EXPECT_EQ(s.rest_steps_beyond_bound, 0U);
+  expect_consistent_at_rest(s);
 }
 
 TEST(IndependentDrive, ConsumerImuWithoutGnssFromTheExactStartMeetsTheGoals) {
   const Score s = run(false, 0.0);
   EXPECT_GT(s.compared, 70'000U);
   EXPECT_LT(s.final_error_m / s.scored_distance_m, 0.02);
-  EXPECT_EQ(s.rest_steps_beyond_bound, 0U);
+  expect_consistent_at_rest(s);
 }
 
 }  // namespace

@@ -38,6 +38,17 @@
 // not drag the INS). IMU increments at the sensor's range (a shock) are detected, flagged and de-weighted
 // (EkfImuRange).
 //
+// Without absolute aiding (no GNSS position or velocity and no magnetic heading fused within
+// kAbsoluteHeadingHoldS) nothing observes the absolute heading: a rotation of the whole solution about the
+// vertical leaves every relative measurement (odometer, constraints, ZUPT, differential-odometry yaw rate,
+// barometric height) unchanged. The EKF's linearisation about changing estimates nonetheless lets those
+// updates move the heading and shrink its variance (the inconsistency Huang, Mourikis and Roumeliotis (2010)
+// show for EKF SLAM): a perfect IMU with the exact start heading ended 0.1 deg off with its heading sigma
+// down from 2.0 to 1.76 deg, and a consumer unit's heading was moved by degrees. So while unaided the IMU
+// heading is a consider state of those updates (Schmidt-Kalman, kalman::fuse_scalar's gain mask): they do not
+// correct it, its covariance stays consistent. The zero-rate update still corrects it, through the heading
+// error that the gyro bias it measures has built since the last stop.
+//
 // Pure and deterministic: time comes with the IMU increments, the filter never reads a clock; predict and
 // every update are noexcept and allocation-free.
 #include <array>
@@ -56,6 +67,9 @@
 namespace navgw::nav {
 
 namespace ekf {
+// How long a GNSS or magnetometer update keeps the heading aided (a 1 Hz receiver's fixes, with a missed
+// one).
+inline constexpr double kAbsoluteHeadingHoldS = 3.0;
 inline constexpr int kPos = 0;
 inline constexpr int kVel = 3;
 inline constexpr int kAtt = 6;
@@ -431,6 +445,8 @@ class Ekf {
   UpdateResult fuse(EkfSensor sensor, const Eigen::Matrix<double, M, 1>& innovation, const EkfJacobian<M>& H,
                     const Eigen::Matrix<double, M, 1>& variance, int reset_state,
                     const Eigen::Matrix<double, ekf::kStateCount, M>* noise_corr = nullptr) noexcept;
+  // True while an absolute heading aiding was fused within kAbsoluteHeadingHoldS (see the file comment).
+  [[nodiscard]] bool heading_aided() const noexcept;
   void correlate_level_with_accel_bias(double sigma_level_rad) noexcept;
   void correlate_baro_bias_with_height() noexcept;
   void apply_feedback() noexcept;
@@ -471,8 +487,9 @@ class Ekf {
   bool non_positive_variance_ = false;
   bool ceiling_hit_ = false;
   std::uint32_t clipped_imu_increments_ = 0;
-  double imu_t_s_ = 0.0;                                            // time of the latest increment
-  double clipped_at_s_ = -std::numeric_limits<double>::infinity();  // ... of the latest clipped one
+  double imu_t_s_ = 0.0;                                                    // time of the latest increment
+  double absolute_heading_t_s_ = -std::numeric_limits<double>::infinity();  // latest GNSS / mag fused
+  double clipped_at_s_ = -std::numeric_limits<double>::infinity();          // ... of the latest clipped one
 };
 
 }  // namespace navgw::nav

@@ -58,10 +58,14 @@ using Row = Eigen::Matrix<double, 1, N>;
 // process and measurement noise): cov(dx, y) = P H^T + m, S = H P H^T + R + 2 H m.
 // tracked (optional): a cross-covariance E[dx w] of the error with C noise terms that later measurements
 // will reuse; every update maps it to E[dx+ w] = (I - K H) E[dx w].
+// gain_mask (optional): 1 for each state the update corrects, 0 for a "consider" state (the Schmidt-Kalman
+// filter, Simon (2006) §7.5): its gain is zeroed, so the measurement does not move it, and the Joseph form,
+// valid for any gain, keeps its variance and cross-covariances consistent with the update that was made.
 template <int N, int C = 1>
 bool fuse_scalar(Matrix<N>& P, Vector<N>& dx, double innovation, const Row<N>& H, double variance,
                  double gate_sigma, double& ratio, const Vector<N>* noise_corr = nullptr,
-                 Eigen::Matrix<double, N, C>* tracked = nullptr) noexcept {
+                 Eigen::Matrix<double, N, C>* tracked = nullptr,
+                 const Vector<N>* gain_mask = nullptr) noexcept {
   const Vector<N> PHt = P * H.transpose();
   const double Hm = noise_corr != nullptr ? H.dot(*noise_corr) : 0.0;
   const double S = H.dot(PHt) + variance + 2.0 * Hm;
@@ -75,6 +79,7 @@ bool fuse_scalar(Matrix<N>& P, Vector<N>& dx, double innovation, const Row<N>& H
   Vector<N> K = PHt;
   if (noise_corr != nullptr) K += *noise_corr;
   K /= S;
+  if (gain_mask != nullptr) K = K.cwiseProduct(*gain_mask);
   dx += K * y;
   // Joseph form as two rank-one updates: B = (I - K H) P = P - K (P H^T)^T, then
   // P+ = B - (B H^T) K^T + R K K^T.
@@ -111,13 +116,15 @@ void reset_state(Matrix<N>& P, Vector<N>& dx, const Row<N>& H, int state, double
 // One measurement epoch of M uncorrelated components, each gated on its own; `reset_first` >= 0 names the
 // state that component 0 resets (component i resets reset_first + i) once the gate has rejected
 // `gate.reset_after_rejects` epochs in a row. noise_corr (column i for component i) and tracked as in
-// fuse_scalar; noise_corr may alias tracked (each column is read when its component is fused).
+// fuse_scalar; noise_corr may alias tracked (each column is read when its component is fused); gain_mask as
+// in fuse_scalar.
 template <int N, int M, int C = 1>
 UpdateResult fuse(Matrix<N>& P, Vector<N>& dx, SensorHealth& health, const SensorGate& gate,
                   const Vector<M>& innovation, const Eigen::Matrix<double, M, N>& H,
                   const Vector<M>& variance, int reset_first,
                   const Eigen::Matrix<double, N, M>* noise_corr = nullptr,
-                  Eigen::Matrix<double, N, C>* tracked = nullptr) noexcept {
+                  Eigen::Matrix<double, N, C>* tracked = nullptr,
+                  const Vector<N>* gain_mask = nullptr) noexcept {
   UpdateResult result;
   std::array<bool, static_cast<std::size_t>(M)> rejected{};
   double max_ratio = 0.0;
@@ -126,7 +133,7 @@ UpdateResult fuse(Matrix<N>& P, Vector<N>& dx, SensorHealth& health, const Senso
     // A copy: the update changes `tracked`, which noise_corr may be.
     const Vector<N> corr = noise_corr != nullptr ? Vector<N>(noise_corr->col(i)) : Vector<N>::Zero();
     if (fuse_scalar<N, C>(P, dx, innovation(i), H.row(i), variance(i), gate.gate_sigma, ratio,
-                          noise_corr != nullptr ? &corr : nullptr, tracked)) {
+                          noise_corr != nullptr ? &corr : nullptr, tracked, gain_mask)) {
       ++result.fused;
       ++health.accepted;
     } else {
