@@ -5,6 +5,7 @@ add_library(sim
   src/trajectory.cpp
   src/scenarios.cpp
   src/sensor_sim.cpp
+  src/error_profiles.cpp
   src/frame_generator.cpp
 )
 add_library(navgw::sim ALIAS sim)
@@ -16,6 +17,7 @@ if(NAVGW_BUILD_TESTS)
     SOURCES
       tests/trajectory_test.cpp
       tests/sensor_sim_test.cpp
+      tests/error_profiles_test.cpp
       tests/frame_generator_test.cpp
       ${PROJECT_SOURCE_DIR}/nav/tests/groves_profile.cpp
     LIBS navgw::sim)

@@ -16,14 +16,16 @@ double quantize(double x, double quantum) noexcept {
   return quantum > 0.0 ? std::round(x / quantum) * quantum : x;
 }
 
-// Saturation, then quantization with the residual carried over (Groves (2013) §4.4.5).
-double finish_axis(double x, const InertialTriadErrors& e, double& residual, bool& saturated) noexcept {
+// Saturation, then quantization with the residual carried over (Groves (2013) §4.4.5) or, without
+// `carry`, each output rounded on its own.
+double finish_axis(double x, const InertialTriadErrors& e, bool carry, double& residual,
+                   bool& saturated) noexcept {
   if (e.range > 0.0 && std::abs(x) > e.range) {
     x = std::copysign(e.range, x);
     saturated = true;
   }
   if (e.quantum > 0.0) {
-    const double v = x + residual;
+    const double v = carry ? x + residual : x;
     const double q = std::round(v / e.quantum) * e.quantum;
     residual = v - q;
     x = q;
@@ -59,6 +61,21 @@ double shock_mean(const ImuShockEvent& shock, double t0_s, double t1_s) noexcept
     if (overlap > 0.0) integral += kLevel[k] * overlap;
   }
   return integral / (t1_s - t0_s);
+}
+
+// a (1 - e^(-t/tau_w)) + s sin(2 pi t / P + phi) per axis (ThermalDrift).
+Vec3 thermal(const ThermalDrift& d, const Vec3& warmup, const Vec3& sine, const Vec3& phase_rad,
+             double t_s) noexcept {
+  const double rise = 1.0 - std::exp(-t_s / d.warmup_time_s);
+  Vec3 b;
+  for (Eigen::Index i = 0; i < 3; ++i)
+    b(i) = warmup(i) * rise + sine(i) * std::sin(2.0 * kPi * t_s / d.sine_period_s + phase_rad(i));
+  return b;
+}
+
+bool is_left(std::size_t wheel) noexcept {
+  const auto w = static_cast<WheelPosition>(wheel);
+  return w == WheelPosition::kFrontLeft || w == WheelPosition::kRearLeft;
 }
 
 bool inside(double t_s, double start_s, double duration_s) noexcept {
@@ -98,7 +115,12 @@ std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) noexcept {
 
 // ---- IMU ----------------------------------------------------------------------------------------------
 
-ImuSensor::ImuSensor(const ImuSensorConfig& config, std::uint64_t seed) : config_(config), random_(seed) {
+ImuSensor::ImuSensor(const ImuSensorConfig& config, std::uint64_t seed, const ImuUnmodelledErrors& unmodelled)
+    : config_(config),
+      random_(seed),
+      unmodelled_(unmodelled),
+      unmodelled_random_(derive_seed(seed, 1)),
+      C_imu_v_(dcm_from_euler(unmodelled.mounting)) {
   switch_on_.gyro_bias_radps = config.gyro.turn_on_bias_sigma * random_.normal3();
   switch_on_.accel_bias_mps2 = config.accel.turn_on_bias_sigma * random_.normal3();
   switch_on_.M_g =
@@ -109,6 +131,41 @@ ImuSensor::ImuSensor(const ImuSensorConfig& config, std::uint64_t seed) : config
       draw_scale_and_coupling(random_, config.gyro_g_sensitivity_sigma, config.gyro_g_sensitivity_sigma);
   gyro_markov_ = config.gyro.bias_instability_sigma * random_.normal3();
   accel_markov_ = config.accel.bias_instability_sigma * random_.normal3();
+  const auto draw_thermal = [this](const ThermalDrift& d, ThermalAmplitudes& a) {
+    a.warmup = d.warmup_sigma * unmodelled_random_.normal3();
+    a.sine = d.sine_sigma * unmodelled_random_.normal3();
+    for (Eigen::Index i = 0; i < 3; ++i)
+      a.phase_rad(i) = 2.0 * kPi * unmodelled_random_.uniform();
+  };
+  draw_thermal(unmodelled.gyro_thermal, gyro_thermal_);
+  draw_thermal(unmodelled.accel_thermal, accel_thermal_);
+  gyro_coloured_ = unmodelled.gyro_coloured.sigma * unmodelled_random_.normal3();
+  accel_coloured_ = unmodelled.accel_coloured.sigma * unmodelled_random_.normal3();
+}
+
+Vec3 ImuSensor::gyro_thermal_radps(double t_since_on_s) const noexcept {
+  return thermal(unmodelled_.gyro_thermal, gyro_thermal_.warmup, gyro_thermal_.sine, gyro_thermal_.phase_rad,
+                 t_since_on_s);
+}
+
+Vec3 ImuSensor::accel_thermal_mps2(double t_since_on_s) const noexcept {
+  return thermal(unmodelled_.accel_thermal, accel_thermal_.warmup, accel_thermal_.sine,
+                 accel_thermal_.phase_rad, t_since_on_s);
+}
+
+ImuSample ImuSensor::mounted(const ImuSample& ideal, double dt_s) noexcept {
+  const Vec3& omega = ideal.omega_ib_b_radps;
+  // The mean rates of consecutive intervals differ by alpha dt (to first order).
+  const Vec3 alpha =
+      previous_omega_v_ && dt_s > 0.0 ? Vec3((omega - *previous_omega_v_) / dt_s) : Vec3::Zero();
+  previous_omega_v_ = omega;
+  const Vec3& l = unmodelled_.lever_arm_v_m;
+  const Euler& m = unmodelled_.mounting;
+  if (l.isZero(0.0) && m.roll_rad == 0.0 && m.pitch_rad == 0.0 && m.yaw_rad == 0.0) return ideal;
+  ImuSample s = ideal;
+  s.omega_ib_b_radps = C_imu_v_.transpose() * omega;
+  s.f_ib_b_mps2 = C_imu_v_.transpose() * (ideal.f_ib_b_mps2 + alpha.cross(l) + omega.cross(omega.cross(l)));
+  return s;
 }
 
 Vec3 ImuSensor::gyro_bias_radps() const noexcept {
@@ -129,6 +186,18 @@ ImuMeasurement ImuSensor::measure(const ImuSample& ideal, double dt_s) noexcept 
   const Vec3 w_accel_walk = random_.normal3();
   const Vec3 w_gyro = random_.normal3();
   const Vec3 w_accel = random_.normal3();
+  const Vec3 w_gyro_coloured = unmodelled_random_.normal3();
+  const Vec3 w_accel_coloured = unmodelled_random_.normal3();
+  const ColouredNoise& cg = unmodelled_.gyro_coloured;
+  const ColouredNoise& ca = unmodelled_.accel_coloured;
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    gyro_coloured_(i) =
+        markov_step(gyro_coloured_(i), cg.sigma, cg.correlation_time_s, dt_s, w_gyro_coloured(i));
+    accel_coloured_(i) =
+        markov_step(accel_coloured_(i), ca.sigma, ca.correlation_time_s, dt_s, w_accel_coloured(i));
+  }
+  if (!switch_on_t_s_) switch_on_t_s_ = ideal.t_s - dt_s;
+  const double t_on_s = ideal.t_s - *switch_on_t_s_;
   for (Eigen::Index i = 0; i < 3; ++i) {
     gyro_markov_(i) = markov_step(gyro_markov_(i), g.bias_instability_sigma, g.bias_correlation_time_s, dt_s,
                                   w_gyro_markov(i));
@@ -142,7 +211,7 @@ ImuMeasurement ImuSensor::measure(const ImuSample& ideal, double dt_s) noexcept 
   ImuErrorModel model = switch_on_;
   model.gyro_bias_radps = gyro_bias_radps();
   model.accel_bias_mps2 = accel_bias_mps2();
-  ImuSample shaken = ideal;
+  ImuSample shaken = mounted(ideal, dt_s);
   for (const ImuShockEvent& shock : config_.shocks) {
     const double k = shock_mean(shock, ideal.t_s - dt_s, ideal.t_s);
     shaken.omega_ib_b_radps += k * shock.peak_omega_ib_b_radps;
@@ -153,12 +222,15 @@ ImuMeasurement ImuSensor::measure(const ImuSample& ideal, double dt_s) noexcept 
   ImuMeasurement m;
   m.t_s = ideal.t_s;
   m.dt_s = dt_s;
-  const Vec3 omega = erred.omega_ib_b_radps + (g.noise_density / root_dt) * w_gyro;
-  const Vec3 f = erred.f_ib_b_mps2 + (a.noise_density / root_dt) * w_accel;
+  const Vec3 omega = erred.omega_ib_b_radps + (g.noise_density / root_dt) * w_gyro + gyro_coloured_ +
+                     gyro_thermal_radps(t_on_s);
+  const Vec3 f = erred.f_ib_b_mps2 + (a.noise_density / root_dt) * w_accel + accel_coloured_ +
+                 accel_thermal_mps2(t_on_s);
+  const bool carry = unmodelled_.quantization_carry;
   for (std::size_t i = 0; i < 3; ++i) {
     const auto k = static_cast<Eigen::Index>(i);
-    const double wx = finish_axis(omega(k), g, gyro_residual_(k), m.saturated);
-    const double fx = finish_axis(f(k), a, accel_residual_(k), m.saturated);
+    const double wx = finish_axis(omega(k), g, carry, gyro_residual_(k), m.saturated);
+    const double fx = finish_axis(f(k), a, carry, accel_residual_(k), m.saturated);
     m.omega_ib_b_radps(k) = config_.axes.gyro[i] ? wx : kNaN;
     m.f_ib_b_mps2(k) = config_.axes.accel[i] ? fx : kNaN;
   }
@@ -212,6 +284,14 @@ double WheelSensor::mean_slip_factor(std::size_t wheel, double t0_s, double t1_s
   return f;
 }
 
+double WheelSensor::dynamic_radius_m(std::size_t wheel, const VehicleTruth& truth) const noexcept {
+  const double v = truth.wheel_speed_mps[wheel];
+  const double a_y = truth.speed_mps * truth.yaw_rate_radps;  // centripetal, right positive
+  const double side = is_left(wheel) ? 1.0 : -1.0;
+  return radius_m_[wheel] *
+         (1.0 + config_.radius_speed_coeff_s2pm2 * v * v - config_.radius_load_coeff_s2pm * a_y * side);
+}
+
 WheelMeasurement WheelSensor::update(const VehicleTruth& truth) noexcept {
   WheelMeasurement m;
   const double t = truth.nav.t_s;
@@ -223,7 +303,8 @@ WheelMeasurement WheelSensor::update(const VehicleTruth& truth) noexcept {
     const double w_noise = random_.normal();
     // The wheel turns at s (1 + slip) / r; the ESC multiplies the rate by its nominal radius.
     const double rolling = truth.wheel_speed_mps[i] * slip_factor(static_cast<WheelPosition>(i), t);
-    double speed = rolling * config_.nominal_radius_m / radius_m_[i];
+    const double radius_m = dynamic_radius_m(i, truth);
+    double speed = rolling * config_.nominal_radius_m / radius_m;
     if (rolling != 0.0) speed += config_.speed_noise_sigma_mps * w_noise;
     if (std::abs(speed) < config_.min_speed_mps) speed = 0.0;
     speed = quantize(speed, config_.speed_quantum_mps);
@@ -232,7 +313,7 @@ WheelMeasurement WheelSensor::update(const VehicleTruth& truth) noexcept {
                                  : (speed < 0.0 ? WheelDirection::kBackward : WheelDirection::kStandstill);
     if (has_previous_) {
       const double rolled_m = std::abs(truth.wheel_distance_m[i] - previous_distance_m_[i]);
-      revolutions_[i] += rolled_m * mean_slip_factor(i, previous_t_s_, t) / (2.0 * kPi * radius_m_[i]);
+      revolutions_[i] += rolled_m * mean_slip_factor(i, previous_t_s_, t) / (2.0 * kPi * radius_m);
     }
     previous_distance_m_[i] = truth.wheel_distance_m[i];
     m.pulse_count[i] = static_cast<std::uint32_t>(static_cast<std::uint64_t>(revolutions_[i] * teeth) & mask);
@@ -406,7 +487,7 @@ SimulatorConfig default_simulator_config(ImuGrade imu_grade) {
 VehicleSimulator::VehicleSimulator(TruthSource& truth, const SimulatorConfig& config, std::uint64_t seed)
     : truth_(&truth),
       config_(config),
-      imu_(config.imu, derive_seed(seed, stream_index(SimStream::kImu))),
+      imu_(config.imu, derive_seed(seed, stream_index(SimStream::kImu)), config.imu_unmodelled),
       esc_(config.esc, derive_seed(seed, stream_index(SimStream::kEsc))),
       wheels_(config.wheels, derive_seed(seed, stream_index(SimStream::kWheels))),
       steering_(config.steering, derive_seed(seed, stream_index(SimStream::kSteering))),

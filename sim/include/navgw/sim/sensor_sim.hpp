@@ -34,6 +34,7 @@
 #include "navgw/nav/kinematics.hpp"
 #include "navgw/nav/magnetometer.hpp"
 #include "navgw/nav/odometry.hpp"
+#include "navgw/nav/rotation.hpp"
 #include "navgw/nav/types.hpp"
 #include "navgw/sim/trajectory.hpp"
 
@@ -62,6 +63,47 @@ class SimRandom {
 // ---- IMU ----------------------------------------------------------------------------------------------
 
 // The error sources and the grade table are nav/imu_grades.hpp's, shared with the filters' tuning.
+// ImuUnmodelledErrors adds what the filters' process model does not have (error_profiles.hpp combines
+// them into the "mismatched" profile).
+
+// A temperature-like slow drift of one triad's bias, per axis i, t the time since switch-on:
+//   b_T,i(t) = a_i (1 - e^(-t / warmup_time_s)) + s_i sin(2 pi t / sine_period_s + phi_i),
+// with a_i ~ N(0, warmup_sigma), s_i ~ N(0, sine_sigma), phi_i ~ U[0, 2 pi) drawn at switch-on: the die
+// warming by 10-20 K after power-on, then the slow cycle of the cabin's climate control. Units of the
+// triad (rad/s, m/s^2).
+struct ThermalDrift {
+  double warmup_sigma = 0.0;
+  double warmup_time_s = 120.0;  // > 0
+  double sine_sigma = 0.0;
+  double sine_period_s = 1200.0;  // > 0
+};
+
+// Coloured output noise: a first-order Gauss-Markov process per axis, stationary sigma (rad/s, m/s^2),
+// correlation time of seconds (vibration of the body and the mount), added to every output; the same
+// exact discretisation as the in-run bias, x_k = e^(-dt/tau) x_(k-1) + sigma sqrt(1 - e^(-2 dt/tau)) w.
+struct ColouredNoise {
+  double sigma = 0.0;
+  double correlation_time_s = 1.0;  // > 0
+};
+
+struct ImuUnmodelledErrors {
+  // The IMU's axes in the vehicle frame (roll, pitch, yaw; the gateway's [vehicle] imu_mounting_deg
+  // convention): C_imu_v = dcm_from_euler(mounting) (Groves (2013) eq. 2.22) takes IMU axes to vehicle
+  // axes, so the IMU measures omega_imu = C_imu_v^T omega_v and f_imu = C_imu_v^T f_v.
+  Euler mounting{0.0, 0.0, 0.0};
+  // Position of the IMU from the truth's reference point (rear-axle centre), vehicle axes, metres: the
+  // IMU feels f_v + alpha x l + omega x (omega x l) (the acceleration of a point fixed on a rigid body;
+  // gravitation is the same at both points), alpha the rate's change between consecutive outputs.
+  Vec3 lever_arm_v_m = Vec3::Zero();
+  ThermalDrift gyro_thermal;
+  ThermalDrift accel_thermal;
+  ColouredNoise gyro_coloured;
+  ColouredNoise accel_coloured;
+  // true: quantization carries its residual (the grade's model, delta-integrating outputs); false: each
+  // output is rounded on its own (a register sampled), an error of up to LSB/2 that a slowly varying input
+  // turns into a bias.
+  bool quantization_carry = true;
+};
 
 // One IMU output: mean angular rate and specific force over (t_s - dt_s, t_s]. Axes the device does not
 // have are quiet NaN.
@@ -77,8 +119,10 @@ class ImuSensor {
  public:
   // Draws the switch-on errors: turn-on biases (gyro x y z, accel x y z), then scale factors and
   // cross-coupling (gyro M row by row, accel M row by row), G_g row by row, and the initial Gauss-Markov
-  // states (gyro, accel).
-  ImuSensor(const ImuSensorConfig& config, std::uint64_t seed);
+  // states (gyro, accel). The unmodelled errors draw from a stream of their own, derive_seed(seed, 1):
+  // thermal amplitudes (gyro warm-up, sine, phase; accel the same), then the coloured-noise states (gyro,
+  // accel), so that switching them on leaves every other error of the seed as it was.
+  ImuSensor(const ImuSensorConfig& config, std::uint64_t seed, const ImuUnmodelledErrors& unmodelled = {});
 
   [[nodiscard]] const ImuSensorConfig& config() const noexcept { return config_; }
   // The switch-on errors in imu_model.hpp's form (biases: turn-on part only).
@@ -86,6 +130,9 @@ class ImuSensor {
   // Total biases of the last output: turn-on + Gauss-Markov + random walk.
   [[nodiscard]] Vec3 gyro_bias_radps() const noexcept;
   [[nodiscard]] Vec3 accel_bias_mps2() const noexcept;
+  // The thermal drift at t_since_on_s after switch-on (ThermalDrift's equation).
+  [[nodiscard]] Vec3 gyro_thermal_radps(double t_since_on_s) const noexcept;
+  [[nodiscard]] Vec3 accel_thermal_mps2(double t_since_on_s) const noexcept;
 
   // The output over an interval of dt_s (> 0) ending at ideal.t_s, from the error-free mean rates (plus
   // the configured shocks).
@@ -104,6 +151,22 @@ class ImuSensor {
   Vec3 accel_walk_ = Vec3::Zero();
   Vec3 gyro_residual_ = Vec3::Zero();  // quantization residuals carried over
   Vec3 accel_residual_ = Vec3::Zero();
+  // The unmodelled errors (ImuUnmodelledErrors) and their stream.
+  struct ThermalAmplitudes {
+    Vec3 warmup = Vec3::Zero();
+    Vec3 sine = Vec3::Zero();
+    Vec3 phase_rad = Vec3::Zero();
+  };
+  [[nodiscard]] ImuSample mounted(const ImuSample& ideal, double dt_s) noexcept;
+  ImuUnmodelledErrors unmodelled_;
+  SimRandom unmodelled_random_;
+  Mat3 C_imu_v_ = Mat3::Identity();
+  ThermalAmplitudes gyro_thermal_;
+  ThermalAmplitudes accel_thermal_;
+  Vec3 gyro_coloured_ = Vec3::Zero();
+  Vec3 accel_coloured_ = Vec3::Zero();
+  std::optional<double> switch_on_t_s_;   // start of the first output interval
+  std::optional<Vec3> previous_omega_v_;  // for the lever arm's angular acceleration
   IdealImu ideal_;
   NavState previous_;
   bool has_previous_ = false;
@@ -128,6 +191,14 @@ struct WheelSensorConfig {
   std::array<double, kWheelCount> radius_error_rel{};
   double radius_error_common_sigma_rel = 0.0;
   double radius_error_individual_sigma_rel = 0.0;
+  // The rolling radius changes with speed (centrifugal growth of the tread) and lateral load transfer
+  // (the outer wheels of a turn carry more load and roll on a smaller radius), per wheel:
+  //   r = r_static (1 + k_v v^2 - k_load a_y side),  side = +1 left, -1 right,
+  // v that wheel's rolling speed (m/s), a_y = v_ref yaw_rate the lateral acceleration (m/s^2, right
+  // positive: a right turn loads the left wheels). Typical k_v ~ 1e-6..3e-6 s^2/m^2 (0.1-0.3 % at
+  // 30 m/s), k_load ~ 1e-3 s^2/m (0.1 % per m/s^2).
+  double radius_speed_coeff_s2pm2 = 0.0;
+  double radius_load_coeff_s2pm = 0.0;
   std::uint32_t pulses_per_revolution = 48;  // tone-wheel teeth
   unsigned counter_bits = 10;                // pulse counters wrap modulo 2^counter_bits (1..32)
   double speed_noise_sigma_mps = 0.0;
@@ -154,8 +225,10 @@ class WheelSensor {
   WheelSensor(const WheelSensorConfig& config, std::uint64_t seed);
 
   [[nodiscard]] const WheelSensorConfig& config() const noexcept { return config_; }
-  // The actual rolling radii.
+  // The actual rolling radii at rest and straight ahead.
   [[nodiscard]] const std::array<double, kWheelCount>& rolling_radius_m() const noexcept { return radius_m_; }
+  // The rolling radius of `wheel` in the motion of `truth` (WheelSensorConfig's speed and load model).
+  [[nodiscard]] double dynamic_radius_m(std::size_t wheel, const VehicleTruth& truth) const noexcept;
   // Slip factor 1 + sum of the active events' slip ratios at t_s.
   [[nodiscard]] double slip_factor(WheelPosition wheel, double t_s) const noexcept;
 
@@ -341,8 +414,9 @@ struct SimulatorConfig {
   std::array<std::int64_t, kSimStreamCount> period_ns{};
   // The simulation ends at the truth source's end or after this long, whichever comes first.
   double max_duration_s = std::numeric_limits<double>::infinity();
-  ImuSensorConfig imu;  // the navigation IMU
-  ImuSensorConfig esc;  // the ESC's reduced cluster
+  ImuSensorConfig imu;                 // the navigation IMU
+  ImuUnmodelledErrors imu_unmodelled;  // its errors outside the grade's model
+  ImuSensorConfig esc;                 // the ESC's reduced cluster
   WheelSensorConfig wheels;
   SteeringSensorConfig steering;
   BaroSensorConfig baro;
