@@ -5,7 +5,8 @@
 // layout beside it. This file reads the scenario and wires the options.
 //
 //   navgw sim [SCENARIO] [--scenario FILE.toml | --profile FILE.csv] [--grade G] [--seed N]
-//             [--imu-rate HZ] [--truth-rate HZ] [--duration S] [--gnss] [--dbc FILE] [--out-log LOG]
+//             [--errors matched|mismatched] [--true-grade-factor F] [--imu-rate HZ] [--truth-rate HZ]
+//             [--duration S] [--gnss] [--dbc FILE] [--out-log LOG]
 //             [--interface NAME] [--start-time EPOCH_S] [--truth CSV] [--signals CSV] [--list]
 //
 // The truth and --signals rows are at start-time + t (t: seconds from the scenario start), on the log's
@@ -30,6 +31,7 @@
 #include "navgw/cli/cli.hpp"
 #include "navgw/nav/imu_grades.hpp"
 #include "navgw/nav/rotation.hpp"
+#include "navgw/sim/error_profiles.hpp"
 #include "navgw/sim/frame_generator.hpp"
 #include "navgw/sim/scenarios.hpp"
 #include "navgw/sim/sensor_sim.hpp"
@@ -53,6 +55,8 @@ struct SimArgs {
   std::string scenario_file;
   std::string profile;
   std::string grade;
+  std::string errors;
+  double true_grade_factor = 0.0;  // 0: not given
   std::uint64_t seed = 1;
   double imu_rate_hz = 0.0;
   double truth_rate_hz = 100.0;
@@ -115,8 +119,12 @@ void print_summary(const SimArgs& a, const Scenario& scenario, const nav::FrameG
   std::string saturated;  // "MESSAGE count, ..." of the values clamped to their signal's range
   for (const nav::MessageSaturation& m : s.saturated)
     saturated += fmt::format("{}{} {}", saturated.empty() ? "" : ", ", m.message, m.values);
-  fmt::print(stderr, "navgw sim: scenario {} ({:.1f} s, {:.0f} m), {} IMU, seed {}\n", scenario.name,
-             s.simulated_s, s.distance_m, nav::imu_grade_name(scenario.grade), a.seed);
+  fmt::print(stderr, "navgw sim: scenario {} ({:.1f} s, {:.0f} m), {} IMU, {} errors{}, seed {}\n",
+             scenario.name, s.simulated_s, s.distance_m, nav::imu_grade_name(scenario.grade),
+             nav::error_profile_name(scenario.errors),
+             scenario.true_grade_factor == 1.0 ? std::string()
+                                               : fmt::format(" x{} of the grade", scenario.true_grade_factor),
+             a.seed);
   fmt::print(
       stderr, "  {} frames{}{}{}\n", s.frames,
       a.out_log.empty() ? std::string(" (no --out-log)")
@@ -133,13 +141,15 @@ void run_sim(const SimArgs& a) {
     list_scenarios();
     return;
   }
-  std::optional<nav::ImuGrade> cli_grade;
-  if (!a.grade.empty()) cli_grade = nav::parse_imu_grade(a.grade);  // CLI::IsMember checked it
+  ScenarioOverrides overrides;  // CLI::IsMember checked the names
+  if (!a.grade.empty()) overrides.grade = nav::parse_imu_grade(a.grade);
+  if (!a.errors.empty()) overrides.errors = nav::parse_error_profile(a.errors);
+  if (a.true_grade_factor > 0.0) overrides.true_grade_factor = a.true_grade_factor;
   if (!a.scenario_file.empty() && !a.profile.empty())
     throw CliError("give --scenario or --profile, not both");
-  Scenario scenario = !a.scenario_file.empty() ? load_scenario_file(a.scenario_file, cli_grade)
-                      : !a.profile.empty()     ? load_profile(a.profile, cli_grade)
-                                               : load_builtin(a.scenario, cli_grade);
+  Scenario scenario = !a.scenario_file.empty() ? load_scenario_file(a.scenario_file, overrides)
+                      : !a.profile.empty()     ? load_profile(a.profile, overrides)
+                                               : load_builtin(a.scenario, overrides);
   if (a.interface.empty() || a.interface.size() > can::kMaxInterfaceNameLen) {
     throw CliError(
         fmt::format("--interface '{}': 1 to {} characters", a.interface, can::kMaxInterfaceNameLen));
@@ -189,6 +199,13 @@ void add_sim_commands(CLI::App& app) {
   sim->add_flag("--list", a->list, "list the built-in scenarios and exit");
   sim->add_option("--grade", a->grade, "IMU grade: consumer, industrial (default), tactical, navigation, esc")
       ->check(CLI::IsMember(option_words(nav::kImuGrades, nav::imu_grade_name)));
+  sim->add_option("--errors", a->errors,
+                  "sensor error profile: matched (default: the grade's model, as the filters assume) or "
+                  "mismatched (errors the filters do not model; consumer and industrial)")
+      ->check(CLI::IsMember(option_words(nav::kErrorProfiles, nav::error_profile_name)));
+  sim->add_option("--true-grade-factor", a->true_grade_factor,
+                  "the IMU's stochastic errors times this relative to its grade (e.g. 2 or 0.5; default 1)")
+      ->check(CLI::PositiveNumber);
   sim->add_option("--seed", a->seed, "random seed of every sensor error (default 1; printed)");
   sim->add_option("--imu-rate", a->imu_rate_hz, "IMU output rate in Hz (default: the DBC's IMU_RATES cycle)");
   sim->add_option("--truth-rate", a->truth_rate_hz, "truth CSV rate in Hz (default 100)");

@@ -387,6 +387,65 @@ TEST(SimCli, GrovesProfileDrivesTheSimulatorAndItsGridIsEnforced) {
   EXPECT_NE(read_file(err).find("multiple of the profile's time step"), std::string::npos) << read_file(err);
 }
 
+// GIVEN the same seed with the matched and the mismatched error profile and with a true-grade factor,
+// THEN the IMU and wheel frames differ while the other sensors' (their own random streams, models
+// untouched) are the same frames; a grade without a mismatched profile is refused naming the option or the
+// scenario key.
+TEST(SimCli, ErrorProfilesChangeOnlyTheImuAndWheels) {
+  const std::string err = out_path("errors.err");
+  const auto simulate = [&](const std::string& name, const std::string& options) {
+    const std::string log = out_path(name + ".log");
+    EXPECT_EQ(run_binary("sim urban --grade consumer --duration 40 --seed 8 --dbc '" + kDbc +
+                             "' --out-log '" + log + "' " + options,
+                         err),
+              0)
+        << read_file(err);
+    std::string iface;
+    std::map<std::uint32_t, std::vector<std::array<std::uint8_t, can::kFdMaxLen>>> payloads;
+    for (const auto& [id, m] : read_log(log, iface))
+      for (const can::Frame& f : m.frames)
+        payloads[id].push_back(f.data);
+    return payloads;
+  };
+  const auto matched = simulate("matched", "");
+  EXPECT_NE(read_file(err).find("matched errors, seed 8"), std::string::npos) << read_file(err);
+  const auto explicit_matched = simulate("explicit_matched", "--errors matched");
+  const auto mismatched = simulate("mismatched", "--errors mismatched");
+  EXPECT_NE(read_file(err).find("mismatched errors"), std::string::npos) << read_file(err);
+  const auto twice = simulate("twice", "--true-grade-factor 2");
+  EXPECT_NE(read_file(err).find("x2 of the grade"), std::string::npos) << read_file(err);
+  constexpr std::uint32_t kWheelSpeeds = 0x0B0, kImuRates = 0x170, kImuAccel = 0x171, kBaro = 0x1A0,
+                          kMagnetometer = 0x1B0, kSteering = 0x1C4;
+  for (std::uint32_t id : {kWheelSpeeds, kImuRates, kImuAccel, kBaro, kMagnetometer, kSteering})
+    EXPECT_EQ(explicit_matched.at(id), matched.at(id)) << id;
+  for (std::uint32_t id : {kImuRates, kImuAccel, kWheelSpeeds})
+    EXPECT_NE(mismatched.at(id), matched.at(id)) << id;
+  for (std::uint32_t id : {kBaro, kMagnetometer, kSteering}) {
+    EXPECT_EQ(mismatched.at(id), matched.at(id)) << id;
+    EXPECT_EQ(twice.at(id), matched.at(id)) << id;
+  }
+  EXPECT_NE(twice.at(kImuRates), matched.at(kImuRates));
+  EXPECT_EQ(twice.at(kWheelSpeeds), matched.at(kWheelSpeeds));
+
+  EXPECT_EQ(run_binary("sim urban --grade tactical --errors mismatched --dbc '" + kDbc + "'", err), 1);
+  EXPECT_NE(read_file(err).find("--errors mismatched: the profile is defined for the consumer and industrial "
+                                "grades, not tactical"),
+            std::string::npos)
+      << read_file(err);
+  const std::string file = out_path("tactical_mismatched.toml");
+  std::ofstream(file) << "[start]\nlat_deg = 1\nlon_deg = 2\n[[segment]]\ntype = \"stop\"\nduration_s = 3\n"
+                         "[sensors]\ngrade = \"tactical\"\nerrors = \"mismatched\"\n";
+  EXPECT_EQ(run_binary("sim --scenario '" + file + "' --dbc '" + kDbc + "'", err), 1);
+  EXPECT_NE(read_file(err).find("sensors.errors: \"mismatched\" is defined for the consumer and industrial"),
+            std::string::npos)
+      << read_file(err);
+  std::ofstream(file) << "[start]\nlat_deg = 1\nlon_deg = 2\n[[segment]]\ntype = \"stop\"\nduration_s = 3\n"
+                         "[sensors]\ntrue_grade_factor = 0\n";
+  EXPECT_EQ(run_binary("sim --scenario '" + file + "' --dbc '" + kDbc + "'", err), 1);
+  EXPECT_NE(read_file(err).find("sensors.true_grade_factor: must be positive"), std::string::npos)
+      << read_file(err);
+}
+
 TEST(SimCli, UnknownScenarioListsTheBuiltins) {
   const std::string err = out_path("unknown.err");
   EXPECT_EQ(run_binary("sim moon --dbc '" + kDbc + "'", err), 1);

@@ -28,6 +28,29 @@ using nav::kRadToDeg;
 
 constexpr double kMps_kmh = 3.6;
 
+// The sensors of `s.grade` with `s.errors` and `s.true_grade_factor` applied (error_profiles.hpp).
+// Throws InputError naming `errors_option` for the mismatched profile of a grade without one.
+void set_sensors(Scenario& s, std::string_view errors_option) {
+  s.sensors = nav::default_simulator_config(s.grade);
+  if (!nav::apply_error_profile(s.sensors, s.grade, s.errors)) {
+    throw InputError(
+        fmt::format("{} {}: the profile is defined for the consumer and industrial grades, not {}",
+                    errors_option, nav::error_profile_name(s.errors), nav::imu_grade_name(s.grade)));
+  }
+  nav::scale_imu_errors(s.sensors, s.true_grade_factor);
+}
+
+void set_errors(Scenario& s, const ScenarioOverrides& o) {
+  s.grade = o.grade.value_or(nav::ImuGrade::kIndustrial);
+  s.errors = o.errors.value_or(nav::ErrorProfile::kMatched);
+  s.true_grade_factor = o.true_grade_factor.value_or(1.0);
+  set_sensors(s, "--errors");
+}
+
+nav::Vec3 vec3(const std::array<double, 3>& a) {
+  return {a[0], a[1], a[2]};
+}
+
 // Appends the segment(s) of one [[segment]] table: a hill expands into five (nav::append_hill).
 void read_segment(TomlTable& t, std::vector<nav::Segment>& out) {
   enum class Type { kStraight, kSpeed, kTurn, kStop, kGrade, kHill };
@@ -83,6 +106,8 @@ void read_wheels(TomlTable& t, nav::WheelSensorConfig& w) {
       t.opt_number("radius_common_sigma_percent", w.radius_error_common_sigma_rel * 100.0) / 100.0;
   w.radius_error_individual_sigma_rel =
       t.opt_number("radius_individual_sigma_percent", w.radius_error_individual_sigma_rel * 100.0) / 100.0;
+  w.radius_speed_coeff_s2pm2 = t.opt_number("radius_speed_coeff_s2pm2", w.radius_speed_coeff_s2pm2);
+  w.radius_load_coeff_s2pm = t.opt_number("radius_load_coeff_s2pm", w.radius_load_coeff_s2pm);
   const double teeth = t.opt_number("pulses_per_revolution", w.pulses_per_revolution);
   if (!(teeth >= 1.0 && teeth <= 1000.0 && teeth == std::floor(teeth))) {
     t.fail_at("pulses_per_revolution", "expected an integer 1..1000");
@@ -107,6 +132,14 @@ void read_sensors(TomlTable& t, Scenario& s) {
   const bool gnss_table = t.has_table("gnss");
   s.gnss = gnss_table || t.opt_bool("gnss", s.gnss);
   nav::SimulatorConfig& c = s.sensors;
+  if (auto imu = t.sub("imu")) {
+    nav::ImuUnmodelledErrors& u = c.imu_unmodelled;
+    if (auto m = imu->maybe_numbers<3>("mounting_deg"))
+      u.mounting = {(*m)[0] * kDegToRad, (*m)[1] * kDegToRad, (*m)[2] * kDegToRad};
+    if (auto l = imu->maybe_numbers<3>("lever_arm_m")) u.lever_arm_v_m = vec3(*l);
+    u.quantization_carry = imu->opt_bool("quantization_carry", u.quantization_carry);
+    imu->finish();
+  }
   if (auto w = t.sub("wheels")) {
     read_wheels(*w, c.wheels);
     w->finish();
@@ -179,15 +212,32 @@ void read_sensors(TomlTable& t, Scenario& s) {
 
 }  // namespace
 
-Scenario load_scenario_file(const std::string& path, std::optional<nav::ImuGrade> cli_grade) {
+Scenario load_scenario_file(const std::string& path, const ScenarioOverrides& overrides) {
   TomlTable root = TomlTable::parse_file(path, TomlDialect::kScenario);
   Scenario s;
   s.name = root.maybe_string("name").value_or(std::filesystem::path(path).stem().string());
   std::optional<TomlTable> sensors = root.sub("sensors");
-  const std::optional<nav::ImuGrade> file_grade =
-      sensors ? sensors->maybe_choice_of("grade", nav::kImuGrades, nav::imu_grade_name) : std::nullopt;
-  s.grade = cli_grade.value_or(file_grade.value_or(nav::ImuGrade::kIndustrial));
-  s.sensors = nav::default_simulator_config(s.grade);
+  if (sensors) {
+    const std::optional<nav::ImuGrade> grade =
+        sensors->maybe_choice_of("grade", nav::kImuGrades, nav::imu_grade_name);
+    const std::optional<nav::ErrorProfile> errors =
+        sensors->maybe_choice_of("errors", nav::kErrorProfiles, nav::error_profile_name);
+    const std::optional<double> factor = sensors->maybe_number("true_grade_factor");
+    if (factor && !(*factor > 0.0)) sensors->fail_at("true_grade_factor", "must be positive");
+    s.grade = overrides.grade.value_or(grade.value_or(nav::ImuGrade::kIndustrial));
+    s.errors = overrides.errors.value_or(errors.value_or(nav::ErrorProfile::kMatched));
+    s.true_grade_factor = overrides.true_grade_factor.value_or(factor.value_or(1.0));
+    if (!overrides.errors && s.errors == nav::ErrorProfile::kMismatched &&
+        !nav::has_mismatched_profile(s.grade)) {
+      sensors->fail_at("errors",
+                       fmt::format("\"mismatched\" is defined for the consumer and industrial grades, "
+                                   "not {}",
+                                   nav::imu_grade_name(s.grade)));
+    }
+    set_sensors(s, "--errors");
+  } else {
+    set_errors(s, overrides);
+  }
 
   nav::TrajectorySpec spec;
   std::optional<TomlTable> start = root.sub("start");
@@ -235,7 +285,7 @@ Scenario load_scenario_file(const std::string& path, std::optional<nav::ImuGrade
   return s;
 }
 
-Scenario load_profile(const std::string& path, std::optional<nav::ImuGrade> cli_grade) {
+Scenario load_profile(const std::string& path, const ScenarioOverrides& overrides) {
   const TrajectoryLoad load = load_trajectory_csv(path);
   if (!load.ok()) throw InputError(load.error->to_string(path));
   std::vector<nav::GrovesRow> rows;
@@ -250,12 +300,11 @@ Scenario load_profile(const std::string& path, std::optional<nav::ImuGrade> cli_
   Scenario s;
   s.name = std::filesystem::path(path).filename().string();
   s.profile = std::move(built.trajectory);
-  s.grade = cli_grade.value_or(nav::ImuGrade::kIndustrial);
-  s.sensors = nav::default_simulator_config(s.grade);
+  set_errors(s, overrides);
   return s;
 }
 
-Scenario load_builtin(const std::string& name, std::optional<nav::ImuGrade> cli_grade) {
+Scenario load_builtin(const std::string& name, const ScenarioOverrides& overrides) {
   std::optional<nav::TrajectorySpec> spec = nav::builtin_scenario(name);
   if (!spec) {
     std::string names;
@@ -269,8 +318,7 @@ Scenario load_builtin(const std::string& name, std::optional<nav::ImuGrade> cli_
   Scenario s;
   s.name = name;
   s.segments = std::move(built.trajectory);
-  s.grade = cli_grade.value_or(nav::ImuGrade::kIndustrial);
-  s.sensors = nav::default_simulator_config(s.grade);
+  set_errors(s, overrides);
   return s;
 }
 

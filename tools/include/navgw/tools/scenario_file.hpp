@@ -9,9 +9,15 @@
 //               "turn" (direction = "left" | "right", radius_m, angle_deg, transition_s), "stop"
 //               (duration_s, park), "grade" (grade_percent, distance_m), "hill" (grade_percent,
 //               length_m, transition_m)
-//   [sensors]  grade = "industrial", gnss = true (or a [sensors.gnss] table)
+//   [sensors]  grade = "industrial", gnss = true (or a [sensors.gnss] table), errors = "matched" |
+//              "mismatched" (sim/error_profiles.hpp; mismatched: consumer and industrial only),
+//              true_grade_factor (> 0, default 1: the IMU's stochastic errors times this)
+//   [sensors.imu]     mounting_deg = [roll, pitch, yaw] (the IMU's axes in the vehicle frame),
+//                     lever_arm_m = [x, y, z] (IMU from the rear-axle centre, vehicle axes),
+//                     quantization_carry (true: the residual is carried); over the error profile's
 //   [sensors.wheels]  radius_error_percent = [FL, FR, RL, RR], radius_common_sigma_percent,
-//                     radius_individual_sigma_percent, pulses_per_revolution, speed_noise_mps,
+//                     radius_individual_sigma_percent, radius_speed_coeff_s2pm2, radius_load_coeff_s2pm
+//                     (sensor_sim.hpp's tyre model), pulses_per_revolution, speed_noise_mps,
 //                     min_speed_mps; [[sensors.wheels.slip]] wheel = "FL", start_s, duration_s, slip_ratio
 //   [sensors.baro]    qnh_hpa, drift_hpa_per_h, random_walk_pa_per_sqrt_s, noise_pa, bias_pa,
 //                     geoid_height_m
@@ -32,6 +38,7 @@
 #include <string>
 
 #include "navgw/nav/imu_grades.hpp"
+#include "navgw/sim/error_profiles.hpp"
 #include "navgw/sim/sensor_sim.hpp"
 #include "navgw/sim/trajectory.hpp"
 
@@ -43,21 +50,33 @@ struct SensorLatencies {
          magnetometer_s = 0.0, gnss_s = 0.0;
 };
 
+// The `navgw sim` options that take precedence over a scenario file's [sensors] keys.
+struct ScenarioOverrides {
+  std::optional<nav::ImuGrade> grade;
+  std::optional<nav::ErrorProfile> errors;
+  std::optional<double> true_grade_factor;  // > 0
+};
+
 struct Scenario {
   std::string name;
   SensorLatencies latency;
   std::optional<nav::SegmentTrajectory> segments;  // exactly one of segments and profile
   std::optional<nav::ProfileTrajectory> profile;
   nav::ImuGrade grade = nav::ImuGrade::kIndustrial;
-  nav::SimulatorConfig sensors;  // nav::default_simulator_config(grade) with the file's settings
-  bool gnss = false;             // the file switches the GNSS receiver on
+  nav::ErrorProfile errors = nav::ErrorProfile::kMatched;
+  double true_grade_factor = 1.0;
+  // nav::default_simulator_config(grade), the error profile, the true-grade factor (error_profiles.hpp),
+  // then the file's settings
+  nav::SimulatorConfig sensors;
+  bool gnss = false;  // the file switches the GNSS receiver on
 };
 
-// The IMU grade is `cli_grade` when given, else the file's [sensors] grade, else industrial.
-[[nodiscard]] Scenario load_scenario_file(const std::string& path, std::optional<nav::ImuGrade> cli_grade);
+// Each of grade, errors and true-grade factor is the override's when given, else the file's [sensors]
+// key, else industrial, matched, 1. InputError for the mismatched profile of a grade without one.
+[[nodiscard]] Scenario load_scenario_file(const std::string& path, const ScenarioOverrides& overrides);
 // A Groves motion profile CSV (tools/trajectory_io.hpp), named by its file name.
-[[nodiscard]] Scenario load_profile(const std::string& path, std::optional<nav::ImuGrade> cli_grade);
+[[nodiscard]] Scenario load_profile(const std::string& path, const ScenarioOverrides& overrides);
 // nav::builtin_scenario(name).
-[[nodiscard]] Scenario load_builtin(const std::string& name, std::optional<nav::ImuGrade> cli_grade);
+[[nodiscard]] Scenario load_builtin(const std::string& name, const ScenarioOverrides& overrides);
 
 }  // namespace navgw::gw
