@@ -48,6 +48,7 @@ if(NAVGW_BUILD_TESTS)
       tests/cli_log_test.cpp
       tests/cli_ins_test.cpp
       tests/cli_outputs_test.cpp
+      tests/cli_score_test.cpp
       tests/replay_navigation_test.cpp
     LIBS navgw::tools)
   # The shipped configurations as test inputs (shipped_config.hpp).

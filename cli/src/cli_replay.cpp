@@ -1,4 +1,5 @@
-// `navgw replay --config FILE LOG [--out DIR] [--truth TRUTH.csv] [--realtime]` (replay.hpp).
+// `navgw replay --config FILE LOG [--out DIR] [--truth TRUTH.csv [--score-from S]] [--realtime]`
+// (replay.hpp).
 // SIGINT and SIGTERM stop the replay at the next frame: its files are completed and summary.json says
 // "interrupted": true; the exit status is then the shell's 128 + signal (130, 143), as if the signal had
 // ended the process, so that scripts see an incomplete run.
@@ -68,6 +69,13 @@ void add_replay_commands(CLI::App& app) {
   replay->add_option("log", *log, "candump log (-L format; '-' reads standard input)")->required();
   replay->add_option("--out", *out, "Output directory (default: navgw-replay)");
   replay->add_option("--truth", *truth, "Reference trajectory CSV (Groves layout) to compare against");
+  auto score_from = std::make_shared<double>(-1.0);
+  replay
+      ->add_option("--score-from", *score_from,
+                   "With --truth: also score from this many seconds after the truth's first row: final "
+                   "error over the distance driven since, max heading error while moving, largest "
+                   "position step at rest (console and summary.json truth.score)")
+      ->check(CLI::NonNegativeNumber);
   replay->add_flag("--realtime", options->realtime, "Replay at the pace of the log's timestamps");
   replay->callback([=] {
     Config config;
@@ -82,6 +90,10 @@ void add_replay_commands(CLI::App& app) {
     o.log = *log;
     o.out_dir = *out;
     if (!truth->empty()) o.truth = *truth;
+    if (*score_from >= 0.0) {
+      if (truth->empty()) throw CliError("--score-from needs --truth");
+      o.score_from_s = *score_from;
+    }
     o.progress = isatty(STDERR_FILENO) == 1 && o.log != "-";
     ReplayResult r;
     {

@@ -128,6 +128,7 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   fo.directory = options.out_dir;
   fo.name = config.file.stem().string();
   fo.utc_minus_t_s = utc_offset_of_log(first_frame_time_s(options.log));
+  fo.score_from_s = options.score_from_s;
   std::optional<ReplayFiles> files;
   std::optional<AtomicFile> nav;
   std::optional<can::CandumpWriter> writer;

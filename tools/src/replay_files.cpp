@@ -18,9 +18,10 @@ ReplayFilesOptions with_directory(ReplayFilesOptions options) {
   return options;
 }
 
-std::optional<TruthComparison> comparison_of(std::optional<std::vector<TrajectoryPoint>> truth) {
+std::optional<TruthComparison> comparison_of(std::optional<std::vector<TrajectoryPoint>> truth,
+                                             std::optional<double> score_from_s) {
   if (!truth) return std::nullopt;
-  return TruthComparison(std::move(*truth));
+  return TruthComparison(std::move(*truth), score_from_s);
 }
 
 }  // namespace
@@ -35,7 +36,7 @@ void remove_previous_run(const std::filesystem::path& directory,
 
 ReplayFiles::ReplayFiles(ReplayFilesOptions options, std::optional<std::vector<TrajectoryPoint>> truth)
     : options_(with_directory(std::move(options))),
-      comparison_(comparison_of(std::move(truth))),
+      comparison_(comparison_of(std::move(truth), options_.score_from_s)),
       map_track_(options_.max_plot_points),
       csv_file_(path("trajectory.csv")),
       gpx_file_(path("trajectory.gpx")),

@@ -257,6 +257,20 @@ void write_summary_json(std::ostream& out, const SummaryInputs& inputs, const Ru
     j.number("solution_distance_m", truth->solution_distance_m, kMetres);
     j.number("odometer_distance_m", truth->odometer_distance_m, kMetres);
     j.number("final_horizontal_percent_of_distance", truth->final_horizontal_percent, kRatio);
+    if (const std::optional<ScoreReport>& score = truth->score) {
+      j.begin_object("score");
+      j.number("from_s", score->from_s, kSeconds);
+      j.number("start_s", score->start_t_s, kSeconds);
+      j.integer("compared", score->compared);
+      j.number("last_s", score->last_t_s, kSeconds);
+      j.number("distance_m", score->distance_m, kMetres);
+      j.number("final_horizontal_m", score->final_horizontal_m, kMetres);
+      j.number("final_horizontal_percent_of_distance", score->final_horizontal_percent, kRatio);
+      j.number("max_heading_error_moving_deg", score->max_heading_moving_deg, kDegrees);
+      j.integer("rest_steps", score->rest_steps);
+      j.number("max_position_step_at_rest_m", score->max_step_at_rest_m, kMetres);
+      j.end_object();
+    }
     j.end_object();
   }
   j.end_object();

@@ -83,8 +83,11 @@ ErrorStatistics error_statistics(std::span<const double> values) {
   return s;
 }
 
-TruthComparison::TruthComparison(std::vector<TrajectoryPoint> truth) : truth_(std::move(truth)) {
+TruthComparison::TruthComparison(std::vector<TrajectoryPoint> truth, std::optional<double> score_from_s)
+    : truth_(std::move(truth)), score_from_s_(score_from_s) {
   if (truth_.size() < 2) throw std::invalid_argument("truth trajectory: at least two points are needed");
+  if (score_from_s_ && !(*score_from_s_ >= 0.0 && std::isfinite(*score_from_s_)))
+    throw std::invalid_argument(fmt::format("score start {} s: must be a finite time >= 0", *score_from_s_));
   cumulative_m_.reserve(truth_.size());
   cumulative_m_.push_back(0.0);
   for (std::size_t i = 1; i < truth_.size(); ++i) {
@@ -139,6 +142,8 @@ void TruthComparison::add(const Solution& s) {
   e.vertical_m = (s.valid & kAltitudeValid) != 0 ? s.h_m - truth.h_m : kNaN;
   e.heading_deg =
       (s.valid & kHeadingValid) != 0 ? nav::wrap_pi(s.heading_rad - truth.yaw_rad) * nav::kRadToDeg : kNaN;
+  e.truth_speed_mps = std::hypot(truth.vn_mps, truth.ve_mps);
+  e.step_m = have_compared_ ? horizontal_distance_m(last_compared_, sol) : kNaN;
   samples_.push_back(e);
 
   if (!have_compared_) {
@@ -173,15 +178,54 @@ TruthComparisonReport TruthComparison::report() const {
   }
   r.final_horizontal_percent =
       r.truth_distance_m > 0.0 ? 100.0 * r.horizontal_m.last / r.truth_distance_m : kNaN;
+  if (score_from_s_) r.score = score(*score_from_s_);
+  return r;
+}
+
+ScoreReport TruthComparison::score(double from_s) const {
+  ScoreReport r;
+  r.from_s = from_s;
+  r.start_t_s = truth_.front().t_s + from_s;
+  r.last_t_s = kNaN;
+  r.final_horizontal_m = kNaN;
+  r.final_horizontal_percent = kNaN;
+  r.max_heading_moving_deg = kNaN;
+  const ErrorSample* last = nullptr;
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    const ErrorSample& e = samples_[i];
+    if (e.t_s < r.start_t_s) continue;
+    ++r.compared;
+    last = &e;
+    if (e.truth_speed_mps >= kAtRestSpeed_mps && !std::isnan(e.heading_deg))
+      r.max_heading_moving_deg = std::fmax(r.max_heading_moving_deg, std::abs(e.heading_deg));
+    if (i > 0 && !std::isnan(e.step_m) && e.truth_speed_mps < kAtRestSpeed_mps &&
+        samples_[i - 1].truth_speed_mps < kAtRestSpeed_mps) {
+      ++r.rest_steps;
+      r.max_step_at_rest_m = std::max(r.max_step_at_rest_m, e.step_m);
+    }
+  }
+  if (last == nullptr) return r;
+  r.last_t_s = last->t_s;
+  r.distance_m = truth_distance_to(last->t_s) - truth_distance_to(r.start_t_s);
+  r.final_horizontal_m = last->horizontal_m;
+  if (r.distance_m > 0.0) r.final_horizontal_percent = 100.0 * last->horizontal_m / r.distance_m;
   return r;
 }
 
 std::string describe(const TruthComparisonReport& r) {
-  return fmt::format(
+  std::string line = fmt::format(
       "against truth ({} solutions): horizontal error rms {:.2f} m, max {:.2f} m, final {:.2f} m = {:.3f} % "
       "of {:.1f} m; vertical rms {:.2f} m; heading rms {:.3f} deg",
       r.compared, r.horizontal_m.rms, r.horizontal_m.max_abs, r.horizontal_m.last, r.final_horizontal_percent,
       r.truth_distance_m, r.vertical_m.rms, r.heading_deg.rms);
+  if (!r.score) return line;
+  const ScoreReport& s = *r.score;
+  return line +
+         fmt::format(
+             "\nscored from {} s ({} solutions): final {:.2f} m = {:.3f} % of {:.1f} m; max heading error "
+             "while moving {:.3f} deg; largest position step at rest {:.3f} m ({} steps)",
+             s.from_s, s.compared, s.final_horizontal_m, s.final_horizontal_percent, s.distance_m,
+             s.max_heading_moving_deg, s.max_step_at_rest_m, s.rest_steps);
 }
 
 }  // namespace navgw::gw

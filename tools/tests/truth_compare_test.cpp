@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -169,6 +170,50 @@ TEST(TruthComparison, WithoutComparedSolutionsThePercentageIsUndefined) {
   EXPECT_EQ(r.compared, 0U);
   EXPECT_EQ(r.truth_distance_m, 0.0);
   EXPECT_TRUE(std::isnan(r.final_horizontal_percent));
+}
+
+TEST(TruthComparison, ScoresFromAStartOverTheDistanceSinceAndTheStepsAtRest) {
+  // GIVEN a truth northbound at 10 m/s for 50 s, then parked for 50 s (100 points a second apart)
+  std::vector<TrajectoryPoint> truth = northbound_truth(100);
+  for (TrajectoryPoint& p : truth) {
+    if (p.t_s <= 50.0) continue;
+    p.lat_rad = truth[50].lat_rad;
+    p.vn_mps = 0.0;
+  }
+  truth[50].vn_mps = 0.0;
+  for (TrajectoryPoint& p : truth)
+    p.t_s += 1000.0;  // a time base that does not start at 0: the start counts from the first point
+  // AND a score start 20 s after the first point
+  TruthComparison cmp(truth, 20.0);
+  // WHEN the solution runs 2 m east and 1 m per 10 s further north while moving, with a heading error of
+  // 3 deg before the start and 1 deg after it, and at rest steps 0.2 m east once and back
+  for (int k = 0; k <= 100; ++k) {
+    const double t = 1000.0 + k;
+    const double north = std::min(10.0 * k, 500.0) + 0.1 * std::min(k, 50);
+    const double east = 2.0 + (k == 70 ? 0.2 : 0.0);
+    cmp.add(solution_at(nav::geodetic_from_ned({north, east, 0.0}, kStart), t, k < 20 ? 3.0 : -1.0));
+  }
+  // THEN the score covers t >= 1020: 300 m of truth path, the final error sqrt(5^2 + 2^2)
+  const TruthComparisonReport r = cmp.report();
+  ASSERT_TRUE(r.score.has_value());
+  const ScoreReport& s = *r.score;
+  EXPECT_EQ(s.from_s, 20.0);
+  EXPECT_EQ(s.start_t_s, 1020.0);
+  EXPECT_EQ(s.compared, 81U);
+  EXPECT_NEAR(s.distance_m, 300.0, 1e-3);
+  EXPECT_NEAR(s.final_horizontal_m, std::hypot(5.0, 2.0), 1e-3);
+  EXPECT_NEAR(s.final_horizontal_percent, 100.0 * std::hypot(5.0, 2.0) / 300.0, 1e-4);
+  // AND the heading error while moving is the one after the start (3 deg before it is not scored)
+  EXPECT_NEAR(s.max_heading_moving_deg, 1.0, 1e-9);
+  // AND at rest (t = 1050..1100, 50 consecutive pairs) the largest step is the 0.2 m one
+  EXPECT_EQ(s.rest_steps, 50U);
+  EXPECT_NEAR(s.max_step_at_rest_m, 0.2, 1e-6);
+  // AND the console line says so
+  EXPECT_NE(describe(r).find("largest position step at rest 0.200 m (50 steps)"), std::string::npos)
+      << describe(r);
+  // A comparison without a start has no score; a negative start is refused.
+  EXPECT_FALSE(TruthComparison(northbound_truth(10)).report().score.has_value());
+  EXPECT_THROW(TruthComparison(northbound_truth(10), -1.0), std::invalid_argument);
 }
 
 TEST(TruthComparison, RejectsATruthThatCannotBeInterpolated) {

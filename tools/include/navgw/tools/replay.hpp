@@ -26,6 +26,8 @@ struct ReplayOptions {
   std::filesystem::path log;  // "-" reads standard input
   std::filesystem::path out_dir;
   std::optional<std::filesystem::path> truth;
+  // With a truth: score from this many seconds after the truth's first point (truth_compare.hpp).
+  std::optional<double> score_from_s;
   bool realtime = false;
   bool progress = false;  // a progress bar on stderr (the CLI enables it on a terminal)
   // When set and true, the replay stops reading (checked before every frame, during --realtime waits and

@@ -35,6 +35,7 @@ struct ReplayFilesOptions {
   std::string name = "navgw";       // track name in GPX/GeoJSON and plot titles
   UtcOffset utc_minus_t_s;          // trajectory_io.hpp: UTC times in GPX/GeoJSON when known
   std::size_t max_plot_points = kMaxPlotPoints;
+  std::optional<double> score_from_s;  // with a truth: TruthComparison's score start
 };
 
 // The names ReplayFiles may write in its directory, errors.svg included (only with a truth).

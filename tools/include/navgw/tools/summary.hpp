@@ -21,7 +21,11 @@
 //             "horizontal_m" | "vertical_m" | "heading_deg": {"count", "rms", "mean", "max", "p50", "p95",
 //                                                           "final"},
 //             "truth_distance_m", "solution_distance_m", "odometer_distance_m",
-//             "final_horizontal_percent_of_distance"}                   (only with a truth)
+//             "final_horizontal_percent_of_distance",
+//             "score": {"from_s", "start_s", "compared", "last_s", "distance_m", "final_horizontal_m",
+//                       "final_horizontal_percent_of_distance", "max_heading_error_moving_deg",
+//                       "rest_steps", "max_position_step_at_rest_m"}}       (with a score start)
+//                                                                    (only with a truth)
 // }
 // Ids print as "0x0AA" (11-bit) or "0x18FEF100" (29-bit).
 #pragma once

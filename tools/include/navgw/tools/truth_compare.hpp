@@ -13,10 +13,22 @@
 // Distances are horizontal path lengths (the sum of the horizontal NED steps between consecutive
 // points): the truth's between the first and the last compared solution time, and the compared
 // solutions' own.
+//
+// Scoring from a start (the accuracy protocol of docs/accuracy.md: calibrate on GNSS, then score the
+// unaided part): with a score start `from_s` seconds after the truth's first point, over the compared
+// solutions at or after it,
+//   final error / distance  the last compared solution's horizontal error over the truth's path length
+//                           from the score start to that solution's time;
+//   heading while moving    the largest |heading error| of the solutions where the truth moves (its
+//                           horizontal speed >= kAtRestSpeed_mps);
+//   step at rest            the largest horizontal distance between two consecutive compared solutions
+//                           (in the order given) at both of whose times the truth is at rest (horizontal
+//                           speed < kAtRestSpeed_mps): a solution at standstill should not move.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -34,13 +46,31 @@ namespace navgw::gw {
 // Horizontal distance in metres between two positions: |(north, east)| of `b` in the NED frame at `a`.
 [[nodiscard]] double horizontal_distance_m(const TrajectoryPoint& a, const TrajectoryPoint& b) noexcept;
 
+inline constexpr double kAtRestSpeed_mps = 0.05;
+
 struct ErrorSample {
   double t_s = 0.0;
   double north_m = 0.0;  // solution minus truth in NED at the truth position
   double east_m = 0.0;
-  double horizontal_m = 0.0;  // hypot(north, east)
-  double vertical_m = 0.0;    // NaN if the solution's altitude is not valid
-  double heading_deg = 0.0;   // NaN if the solution's heading is not valid
+  double horizontal_m = 0.0;     // hypot(north, east)
+  double vertical_m = 0.0;       // NaN if the solution's altitude is not valid
+  double heading_deg = 0.0;      // NaN if the solution's heading is not valid
+  double truth_speed_mps = 0.0;  // the truth's horizontal speed
+  double step_m = 0.0;           // horizontal distance from the previous compared solution; NaN: the first
+};
+
+// The scored part of a comparison (see the file comment). NaN where no solution qualifies.
+struct ScoreReport {
+  double from_s = 0.0;         // the score start, seconds after the truth's first point
+  double start_t_s = 0.0;      // the same on the time base of the truth and the solutions
+  std::uint64_t compared = 0;  // compared solutions at or after the start
+  double last_t_s = 0.0;       // the last one's time (before the log's end if the position went invalid)
+  double distance_m = 0.0;     // truth path length from the start to the last of them
+  double final_horizontal_m = 0.0;
+  double final_horizontal_percent = 0.0;  // of distance_m
+  double max_heading_moving_deg = 0.0;
+  std::uint64_t rest_steps = 0;     // consecutive pairs at rest
+  double max_step_at_rest_m = 0.0;  // 0 without such a pair
 };
 
 // Statistics of one error quantity over the samples where it is defined. Percentiles interpolate
@@ -75,17 +105,22 @@ struct TruthComparisonReport {
   double odometer_distance_m = 0.0;  // Solution::distance_m of the last compared minus the first's
   // Final horizontal error as a percentage of truth_distance_m; NaN if that distance is 0.
   double final_horizontal_percent = 0.0;
+  std::optional<ScoreReport> score;  // with a score start
 };
 
 // One line for people: "against truth (N solutions): horizontal error rms .. m, max .. m, final .. m =
-// .. % of .. m; vertical rms .. m; heading rms .. deg".
+// .. % of .. m; vertical rms .. m; heading rms .. deg"; with a score, a second line "scored from .. s
+// (N solutions): final .. m = .. % of .. m; max heading error while moving .. deg; largest position step
+// at rest .. m".
 [[nodiscard]] std::string describe(const TruthComparisonReport& report);
 
 class TruthComparison {
  public:
   // Throws std::invalid_argument unless the truth has at least two points with strictly increasing
-  // times (what load_trajectory_csv() guarantees for a file of two rows or more).
-  explicit TruthComparison(std::vector<TrajectoryPoint> truth);
+  // times (what load_trajectory_csv() guarantees for a file of two rows or more), or for a score start
+  // that is negative or not finite.
+  explicit TruthComparison(std::vector<TrajectoryPoint> truth,
+                           std::optional<double> score_from_s = std::nullopt);
 
   // Solutions may come in any time order; the solution path length follows the order given.
   void add(const Solution& solution);
@@ -100,11 +135,13 @@ class TruthComparison {
   [[nodiscard]] TruthComparisonReport report() const;
 
  private:
+  [[nodiscard]] ScoreReport score(double from_s) const;
   [[nodiscard]] std::size_t segment_for(double t_s) const noexcept;  // i with truth_[i].t_s <= t_s <= [i+1]
 
   std::vector<TrajectoryPoint> truth_;
   std::vector<double> cumulative_m_;  // truth path length from the first point to each point
   std::vector<ErrorSample> samples_;
+  std::optional<double> score_from_s_;
   TruthComparisonReport counts_;
   bool have_compared_ = false;
   TrajectoryPoint last_compared_{};
