@@ -28,23 +28,24 @@ using nav::kRadToDeg;
 
 constexpr double kMps_kmh = 3.6;
 
+// Grade, error profile and true-grade factor: each the option's, else the file's, else industrial,
+// matched, 1.
+void resolve_errors(Scenario& s, const ScenarioOverrides& options, const ScenarioOverrides& file = {}) {
+  s.grade = options.grade.value_or(file.grade.value_or(nav::ImuGrade::kIndustrial));
+  s.errors = options.errors.value_or(file.errors.value_or(nav::ErrorProfile::kMatched));
+  s.true_grade_factor = options.true_grade_factor.value_or(file.true_grade_factor.value_or(1.0));
+}
+
 // The sensors of `s.grade` with `s.errors` and `s.true_grade_factor` applied (error_profiles.hpp).
-// Throws InputError naming `errors_option` for the mismatched profile of a grade without one.
-void set_sensors(Scenario& s, std::string_view errors_option) {
+// Throws InputError naming --errors for the mismatched profile of a grade without one.
+void set_sensors(Scenario& s) {
   s.sensors = nav::default_simulator_config(s.grade);
   if (!nav::apply_error_profile(s.sensors, s.grade, s.errors)) {
     throw InputError(
-        fmt::format("{} {}: the profile is defined for the consumer and industrial grades, not {}",
-                    errors_option, nav::error_profile_name(s.errors), nav::imu_grade_name(s.grade)));
+        fmt::format("--errors {}: the profile is defined for the consumer and industrial grades, not {}",
+                    nav::error_profile_name(s.errors), nav::imu_grade_name(s.grade)));
   }
   nav::scale_imu_errors(s.sensors, s.true_grade_factor);
-}
-
-void set_errors(Scenario& s, const ScenarioOverrides& o) {
-  s.grade = o.grade.value_or(nav::ImuGrade::kIndustrial);
-  s.errors = o.errors.value_or(nav::ErrorProfile::kMatched);
-  s.true_grade_factor = o.true_grade_factor.value_or(1.0);
-  set_sensors(s, "--errors");
 }
 
 nav::Vec3 vec3(const std::array<double, 3>& a) {
@@ -217,27 +218,23 @@ Scenario load_scenario_file(const std::string& path, const ScenarioOverrides& ov
   Scenario s;
   s.name = root.maybe_string("name").value_or(std::filesystem::path(path).stem().string());
   std::optional<TomlTable> sensors = root.sub("sensors");
+  ScenarioOverrides from_file;
   if (sensors) {
-    const std::optional<nav::ImuGrade> grade =
-        sensors->maybe_choice_of("grade", nav::kImuGrades, nav::imu_grade_name);
-    const std::optional<nav::ErrorProfile> errors =
-        sensors->maybe_choice_of("errors", nav::kErrorProfiles, nav::error_profile_name);
-    const std::optional<double> factor = sensors->maybe_number("true_grade_factor");
-    if (factor && !(*factor > 0.0)) sensors->fail_at("true_grade_factor", "must be positive");
-    s.grade = overrides.grade.value_or(grade.value_or(nav::ImuGrade::kIndustrial));
-    s.errors = overrides.errors.value_or(errors.value_or(nav::ErrorProfile::kMatched));
-    s.true_grade_factor = overrides.true_grade_factor.value_or(factor.value_or(1.0));
-    if (!overrides.errors && s.errors == nav::ErrorProfile::kMismatched &&
-        !nav::has_mismatched_profile(s.grade)) {
-      sensors->fail_at("errors",
-                       fmt::format("\"mismatched\" is defined for the consumer and industrial grades, "
-                                   "not {}",
-                                   nav::imu_grade_name(s.grade)));
-    }
-    set_sensors(s, "--errors");
-  } else {
-    set_errors(s, overrides);
+    from_file.grade = sensors->maybe_choice_of("grade", nav::kImuGrades, nav::imu_grade_name);
+    from_file.errors = sensors->maybe_choice_of("errors", nav::kErrorProfiles, nav::error_profile_name);
+    from_file.true_grade_factor = sensors->maybe_number("true_grade_factor");
+    if (from_file.true_grade_factor && !(*from_file.true_grade_factor > 0.0))
+      sensors->fail_at("true_grade_factor", "must be positive");
   }
+  resolve_errors(s, overrides, from_file);
+  if (!overrides.errors && s.errors == nav::ErrorProfile::kMismatched &&
+      !nav::has_mismatched_profile(s.grade)) {
+    sensors->fail_at("errors",
+                     fmt::format("\"mismatched\" is defined for the consumer and industrial grades, "
+                                 "not {}",
+                                 nav::imu_grade_name(s.grade)));
+  }
+  set_sensors(s);
 
   nav::TrajectorySpec spec;
   std::optional<TomlTable> start = root.sub("start");
@@ -300,7 +297,8 @@ Scenario load_profile(const std::string& path, const ScenarioOverrides& override
   Scenario s;
   s.name = std::filesystem::path(path).filename().string();
   s.profile = std::move(built.trajectory);
-  set_errors(s, overrides);
+  resolve_errors(s, overrides);
+  set_sensors(s);
   return s;
 }
 
@@ -318,7 +316,8 @@ Scenario load_builtin(const std::string& name, const ScenarioOverrides& override
   Scenario s;
   s.name = name;
   s.segments = std::move(built.trajectory);
-  set_errors(s, overrides);
+  resolve_errors(s, overrides);
+  set_sensors(s);
   return s;
 }
 
