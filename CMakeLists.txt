@@ -50,6 +50,7 @@ add_subdirectory(fusion)
 add_subdirectory(gateway)
 add_subdirectory(tools)
 add_subdirectory(cli)
+include(NavgwInstall)
 if(NAVGW_BUILD_TESTS)
   add_subdirectory(vcan_tests)
   # The pure libraries (can_protocol, nav, sim, fusion): no Asio, sockets, logging or console output, and
@@ -74,4 +75,14 @@ if(NAVGW_BUILD_TESTS)
                    "-DTESTS=${navgw_real_data_regex}" -DJOBS=2 -P ${CMAKE_SOURCE_DIR}/cmake/SelfContainedClone.cmake)
   # Not "unit": it builds a second tree, so the sanitizer pass (ctest -L unit) leaves it to the release pass.
   set_tests_properties(selfcontained.clone_real_data PROPERTIES LABELS selfcontained PROCESSORS 2 TIMEOUT 1800)
+  # The installation (cmake/NavgwInstall.cmake): the Debian package unpacked and run, and the libraries used
+  # by a project outside the tree. Label "package": they install the whole build, so not in the sanitizer pass.
+  add_test(NAME package.deb
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_BINARY_DIR}/package-test
+                   -DVERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/packaging/tests/DebPackage.cmake)
+  add_test(NAME package.install_consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-test "-DGENERATOR=${CMAKE_GENERATOR}"
+                   -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -P ${CMAKE_SOURCE_DIR}/packaging/tests/InstallConsumer.cmake)
+  set_tests_properties(package.deb package.install_consumer PROPERTIES LABELS package TIMEOUT 600)
 endif()

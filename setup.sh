@@ -9,6 +9,7 @@
 #                      bounded time, and the formatting check
 #   ./setup.sh deps    only install the Debian packages
 #   ./setup.sh build   deps + release build in build/release
+#   ./setup.sh package deps + the Debian package build/package/navgw_<version>_<arch>.deb (checked by lintian)
 #
 # Environment: NAVGW_JOBS (parallel jobs, default: number of cores), NAVGW_FUZZ_SECONDS (per fuzzer,
 # default 20), NAVGW_DEMO_SECONDS (length of the demo drive, default 60).
@@ -21,7 +22,8 @@ jobs=${NAVGW_JOBS:-$(nproc)}
 packages="g++ clang clang-format cmake ninja-build pkg-config
   libboost-dev libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev libsystemd-dev libclang-rt-14-dev
-  can-utils python3 python3-can user-mode-linux kmod iproute2 procps xz-utils git"
+  can-utils python3 python3-can user-mode-linux kmod iproute2 procps xz-utils git
+  dpkg-dev lintian"
 
 step() { printf '\n==> %s\n' "$*"; }
 
@@ -143,8 +145,22 @@ case "${1:-}" in
     echo "plots: $demo/evaluation/trajectory.svg (map, solution vs truth), $demo/evaluation/errors.svg"
     ;;
   test) install_deps; run_tests ;;
+  package)
+    install_deps
+    mkdir -p build
+    step "building build/package (g++, release, no tests) and its Debian package (cpack -G DEB)"
+    configure_build build/package -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=g++ -DNAVGW_WERROR=ON \
+      -DNAVGW_BUILD_TESTS=OFF -DNAVGW_BUILD_BENCHMARKS=OFF
+    rm -f build/package/navgw_*.deb
+    (cd build/package && cpack -G DEB >../package.cpack.log 2>&1) || { cat build/package.cpack.log; exit 1; }
+    deb=$(ls build/package/navgw_*.deb)
+    step "lintian $deb"
+    lintian --fail-on error --tag-display-limit 0 "$deb"
+    dpkg-deb --info "$deb" | sed -n '/Package:/,$p'
+    echo "install on the target: sudo apt install ./$(basename "$deb")   (README, \"Deployment\")"
+    ;;
   *)
-    sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
     exit 2
     ;;
 esac

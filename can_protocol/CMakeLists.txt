@@ -18,7 +18,7 @@ add_library(can_protocol
   src/id_filter.cpp
 )
 add_library(navgw::can_protocol ALIAS can_protocol)
-target_include_directories(can_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(can_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(can_protocol PRIVATE navgw::warnings)
 
 if(NAVGW_BUILD_TESTS)

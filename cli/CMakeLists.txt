@@ -18,10 +18,8 @@ target_link_libraries(navgw_cli
 
 add_executable(navgw src/main.cpp)
 target_link_libraries(navgw PRIVATE navgw::cli CLI11::CLI11 navgw::warnings)
-# The layout shipped_data_file() (cli.hpp) finds the default DBCs in: <prefix>/bin, <prefix>/share/navgw/dbc.
-install(TARGETS navgw RUNTIME DESTINATION bin)
-install(FILES ${PROJECT_SOURCE_DIR}/dbc/vehicle_sensors.dbc ${PROJECT_SOURCE_DIR}/dbc/nav_output.dbc
-        DESTINATION share/navgw/dbc)
+# Installed by cmake/NavgwInstall.cmake, in the layout shipped_data_file() (cli.hpp) finds the default DBCs
+# in: <prefix>/bin, <prefix>/share/navgw/dbc.
 
 if(NAVGW_BUILD_TESTS)
   navgw_add_gtest(cli_tests SOURCES tests/cli_sim_test.cpp tests/cli_commands_test.cpp LIBS navgw::cli navgw::sim navgw::tools)

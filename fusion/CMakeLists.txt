@@ -11,7 +11,7 @@ add_library(fusion
   src/delay_aligner.cpp
 )
 add_library(navgw::fusion ALIAS fusion)
-target_include_directories(fusion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(fusion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(fusion PUBLIC navgw::nav PRIVATE navgw::warnings)
 
 if(NAVGW_BUILD_TESTS)

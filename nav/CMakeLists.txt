@@ -22,7 +22,7 @@ add_library(nav
   src/sample_interval.cpp
 )
 add_library(navgw::nav ALIAS nav)
-target_include_directories(nav PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(nav PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(nav PUBLIC Eigen3::Eigen PRIVATE navgw::warnings)
 
 if(NAVGW_BUILD_TESTS)

@@ -8,7 +8,7 @@ add_library(sim
   src/frame_generator.cpp
 )
 add_library(navgw::sim ALIAS sim)
-target_include_directories(sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(sim PUBLIC navgw::nav navgw::can_protocol PRIVATE navgw::warnings)
 
 if(NAVGW_BUILD_TESTS)
