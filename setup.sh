@@ -17,13 +17,18 @@ set -eu
 cd "$(dirname "$0")"
 root=$(pwd)
 jobs=${NAVGW_JOBS:-$(nproc)}
+# Every build goes through ccache: a rerun, and the test selfcontained.clone_real_data (which builds a
+# fresh clone of the repository at the same depth below build/), reuse the objects already compiled.
+export CCACHE_DIR="${CCACHE_DIR:-$root/build/ccache}"
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}"
+cache=-DCMAKE_CXX_COMPILER_LAUNCHER=ccache
 
 # Build tools and libraries, all Debian packages. Why each library: see README "Dependencies".
 packages="g++ clang clang-format cmake ninja-build pkg-config
   libboost-dev libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev libsystemd-dev libclang-rt-14-dev
   can-utils python3 python3-can user-mode-linux kmod iproute2 procps xz-utils git
-  dpkg-dev lintian"
+  dpkg-dev lintian ccache"
 
 step() { printf '\n==> %s\n' "$*"; }
 
@@ -55,7 +60,7 @@ install_deps() {
 configure_build() {  # dir, extra cmake args...
   dir=$1
   shift
-  cmake -S "$root" -B "$dir" -G Ninja "$@" >"$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
+  cmake -S "$root" -B "$dir" -G Ninja "$cache" "$@" >"$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
   cmake --build "$dir" -j "$jobs"
 }
 
@@ -80,7 +85,7 @@ run_tests() {
   step "building build/asan (clang, ASan+UBSan, warnings as errors)"
   # -O1 with line tables: the sanitizers find the same faults and report source lines, the physics tests
   # stay fast, and the build takes far less time than a debug one.
-  cmake -S "$root" -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  cmake -S "$root" -B build/asan -G Ninja "$cache" -DCMAKE_BUILD_TYPE=Release \
     "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -gline-tables-only -DNDEBUG" -DCMAKE_CXX_COMPILER=clang++ -DNAVGW_WERROR=ON \
     -DNAVGW_SANITIZE=ON -DNAVGW_BUILD_BENCHMARKS=OFF >build/asan.configure.log 2>&1 \
     || { cat build/asan.configure.log; exit 1; }
@@ -92,7 +97,7 @@ run_tests() {
   # module/target: each target's seed corpus is <module>/fuzz/corpus/<name without fuzz_, up to its first _>.
   fuzzers="can_protocol/fuzz_dbc_parser can_protocol/fuzz_candump_reader gateway/fuzz_config_loader
     tools/fuzz_column_expression"
-  cmake -S "$root" -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  cmake -S "$root" -B build/fuzz -G Ninja "$cache" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
     -DNAVGW_BUILD_FUZZERS=ON -DNAVGW_BUILD_TESTS=OFF -DNAVGW_BUILD_BENCHMARKS=OFF >build/fuzz.configure.log 2>&1 \
     || { cat build/fuzz.configure.log; exit 1; }
   # shellcheck disable=SC2086
@@ -156,7 +161,7 @@ case "${1:-}" in
     deb=$(ls build/package/navgw_*.deb)
     step "lintian $deb"
     lintian --fail-on error --tag-display-limit 0 "$deb"
-    dpkg-deb --info "$deb" | sed -n '/Package:/,$p'
+    dpkg-deb --field "$deb" Package Version Architecture Depends
     echo "install on the target: sudo apt install ./$(basename "$deb")   (README, \"Deployment\")"
     ;;
   *)
