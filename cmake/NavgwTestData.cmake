@@ -4,8 +4,8 @@
 # NAVGW_TESTDATA = <build>/testdata, that mirrors testdata/: every file appears as a symbolic link to the
 # source file and, beside each `name.xz`, its expansion `name` (xz-utils). Tests and benchmarks read only
 # NAVGW_TESTDATA, so a set added to testdata/ (plain or compressed) is found the same way, with no CMake
-# change. A glob, not a list: these are data files, not sources, and the expansion is redone only for an
-# archive newer than its expansion.
+# change. A glob, not a list: these are data files, not sources; an archive is expanded again when it is
+# newer than its expansion.
 set(NAVGW_TESTDATA_SOURCE "${PROJECT_SOURCE_DIR}/testdata")
 set(NAVGW_TESTDATA "${PROJECT_BINARY_DIR}/testdata")
 
@@ -22,6 +22,8 @@ function(navgw_mirror_testdata)
     if(NOT relative MATCHES "\\.xz$")
       continue()
     endif()
+    # A changed archive re-runs the configure step, which expands it again.
+    set_property(DIRECTORY "${PROJECT_SOURCE_DIR}" APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${source}")
     string(REGEX REPLACE "\\.xz$" "" expanded "${link}")
     if(EXISTS "${expanded}" AND NOT "${source}" IS_NEWER_THAN "${expanded}")
       continue()
