@@ -35,36 +35,48 @@ constexpr IntegerForm kIntegerForms[] = {
     {"1.0E+002", 100, false},
     {"+1.5E+001", 15, false},
     {".5e1", 5, false},
+    {"1.5e+001", 15, false},
+    {"-1E+003", -1000, false},
+    {"-0", 0, false},
+    {"+0.0E+000", 0, false},
     {"4.294967295E+009", 4294967295, false},
     {"9223372036854775807", kMax, false},
     {"-9223372036854775808", kMin, false},
     // CANdb++'s bounds of 64-bit attributes: rounded to 15 digits, so just beyond int64.
     {"-9.22337203685478E+018", kMin, true},
     {"1.84467440737096E+019", kMax, true},
+    {"-1.84467440737096E+019", kMin, true},
+    {"1E+400", kMax, true},
     // Unsigned 64-bit bounds as other exporters write them.
     {"18446744073709551615", kMax, true},
+    {"+18446744073709551615", kMax, true},
 };
 
-TEST(DbcNumbers, IntegerFormsInIntAttributeBoundsAndValues) {
+TEST(DbcNumbers, IntegerFormsInIntAttributeBoundsDefaultsAndValues) {
   for (const IntegerForm& f : kIntegerForms) {
     SCOPED_TRACE(f.text);
-    // GIVEN an INT attribute whose bounds and value are written in form `f`
+    // GIVEN an INT attribute whose bounds, default and value are written in form `f`
     const std::string t(f.text);
-    const DbcParseResult r = testing::parse_ok(
-        std::string(testing::kHeader) + "BO_ 1 M: 8 ECU\n" + "BA_DEF_ BO_ \"X\" INT " + t + " " + t + ";\n" +
-        "BA_DEF_ BO_ \"H\" HEX " + t + " " + t + ";\n" + "BA_ \"X\" BO_ 1 " + t + ";\n");
+    const DbcParseResult r =
+        testing::parse_ok(std::string(testing::kHeader) + "BO_ 1 M: 8 ECU\n" + "BA_DEF_ BO_ \"X\" INT " + t +
+                          " " + t + ";\n" + "BA_DEF_ BO_ \"H\" HEX " + t + " " + t + ";\n" +
+                          "BA_DEF_DEF_ \"H\" " + t + ";\n" + "BA_ \"X\" BO_ 1 " + t + ";\n");
     ASSERT_TRUE(r.ok());
     // THEN the bounds and the value read as the same integer
     const AttributeDefinition* d = r.database->find_attribute_definition("X", AttributeObjectType::kMessage);
     ASSERT_NE(d, nullptr);
     EXPECT_EQ(d->int_min, f.value);
     EXPECT_EQ(d->int_max, f.value);
-    EXPECT_EQ(r.database->find_attribute_definition("H", AttributeObjectType::kMessage)->int_max, f.value);
+    const AttributeDefinition* h = r.database->find_attribute_definition("H", AttributeObjectType::kMessage);
+    ASSERT_NE(h, nullptr);
+    EXPECT_EQ(h->int_max, f.value);
+    ASSERT_TRUE(h->default_value.has_value());
+    EXPECT_EQ(std::get<std::int64_t>(*h->default_value), f.value);
     const Attribute* a = r.database->messages()[0].find_attribute("X");
     ASSERT_NE(a, nullptr);
     EXPECT_EQ(std::get<std::int64_t>(a->value), f.value);
-    // AND each clamped number (four bounds and the value) says so, nothing else is out of range
-    EXPECT_EQ(count_code(r.warnings, DbcDiagnosticCode::kAttributeRange), f.clamped ? 5U : 0U)
+    // AND each clamped number (four bounds, the default and the value) says so, nothing else is out of range
+    EXPECT_EQ(count_code(r.warnings, DbcDiagnosticCode::kAttributeRange), f.clamped ? 6U : 0U)
         << all_diagnostics(r);
   }
 }
