@@ -95,11 +95,11 @@ TEST(EncodeCli, E2eFramesPassTheGatewaysChecks) {
   const std::string log = encoded_baro_log(dir, true);
   // WHEN the gateway replays them with the shipped configuration
   const std::string console = replay_console(dir, log);
-  // THEN no frame fails the checksum or the counter check, and all but the first are used (the validity
+  // THEN no frame fails the checksum or the counter check, and all but the first are decoded (the validity
   // hysteresis trusts a message from its second good frame on)
   EXPECT_EQ(count_before(console, "checksum"), 0) << console;
   EXPECT_EQ(count_before(console, "counter"), 0) << console;
-  EXPECT_EQ(count_before(console, "used"), 19) << console;
+  EXPECT_EQ(count_before(console, "decoded"), 19) << console;
   EXPECT_EQ(count_before(console, "invalid"), 1) << console;
 }
 
@@ -111,7 +111,7 @@ TEST(EncodeCli, WithoutE2eAProtectedMessageWarnsAndIsRejected) {
   // Every frame fails its checksum: nothing was usable, which the replay reports with exit status 1.
   const std::string console = replay_console(dir, log, 1);
   EXPECT_EQ(count_before(console, "checksum"), 20) << console;
-  EXPECT_EQ(count_before(console, "used"), 0) << console;
+  EXPECT_EQ(count_before(console, "decoded"), 0) << console;
   EXPECT_NE(console.find(log + ": no line was usable"), std::string::npos) << console;
 }
 
@@ -145,15 +145,26 @@ TEST(ReplayCli, ConsoleAndSummaryJsonCountTheUnusedFramesAlike) {
   // WHEN it is replayed
   const std::string console = replay_console(dir, log);
   const std::string summary = read_file(dir + "/replay/summary.json");
-  // THEN the console and summary.json give each reason the same name and number
-  EXPECT_EQ(count_before(console, "used"), 2) << console;
+  // THEN the console and summary.json give each count the same name and number
+  EXPECT_EQ(count_before(console, "decoded"), 2) << console;
   EXPECT_EQ(count_before(console, "unknown id"), 1) << console;
   EXPECT_EQ(count_before(console, "unmapped"), 3) << console;
   EXPECT_EQ(count_before(console, "on other interfaces"), 1) << console;
-  EXPECT_EQ(json_integer(summary, "decoded"), 2) << summary;
-  EXPECT_EQ(json_integer(summary, "unknown_id"), 1) << summary;
-  EXPECT_EQ(json_integer(summary, "unmapped"), 3) << summary;
-  EXPECT_EQ(json_integer(summary, "other_interface"), 1) << summary;
+  const std::pair<std::string, std::string> words_and_keys[] = {{"decoded", "decoded"},
+                                                                {"unknown id", "unknown_id"},
+                                                                {"unmapped", "unmapped"},
+                                                                {"on other interfaces", "other_interface"},
+                                                                {"bad log lines", "bad_log_lines"},
+                                                                {"checksum", "checksum"},
+                                                                {"counter", "counter"},
+                                                                {"length", "length"},
+                                                                {"range", "range"},
+                                                                {"invalid", "invalid"},
+                                                                {"sensor timeouts", "sensor_timeouts"}};
+  for (const auto& [words, key] : words_and_keys) {
+    EXPECT_NE(count_before(console, words), -1) << words << " in " << console;
+    EXPECT_EQ(count_before(console, words), json_integer(summary, key)) << key << " in " << summary;
+  }
 }
 
 // Bounded input (issue #16 item 5): what the binary says and returns for inputs that used to hang, crash or

@@ -62,7 +62,8 @@ std::string solution_line(const Solution& s) {
 
 std::string health_line(const PipelineCounters& counters, const PortTotals& ports, NavMode mode) {
   return fmt::format(
-      "rx {} frames ({}); {}; {} timeouts; tx {} sent, {} dropped, {} failed; kernel rx drops {}; mode {}",
+      "rx {} frames ({}); {}; {} sensor timeouts; tx {} sent, {} dropped, {} failed; kernel rx drops {}; "
+      "mode {}",
       counters.frames, describe_frame_use(counters), describe_rejections(counters), counters.timeouts,
       ports.tx_sent, ports.tx_dropped, ports.tx_failed, ports.rx_kernel_drops, mode_name(mode));
 }

@@ -20,7 +20,7 @@
 namespace navgw::gw {
 
 std::string describe_frame_use(const PipelineCounters& counters) {
-  return fmt::format("{} used, {} unknown id, {} unmapped", counters.accepted, counters.unknown_id,
+  return fmt::format("{} decoded, {} unknown id, {} unmapped", counters.accepted, counters.unknown_id,
                      counters.unmapped);
 }
 

@@ -58,13 +58,14 @@ TEST(HealthLine, CountersInTheReplayConsolesWordsAndTheModeByName) {
   c.rejected_range = 4;
   c.rejected_invalid = 5;
   c.timeouts = 6;
-  EXPECT_EQ(describe_frame_use(c), "100 used, 7 unknown id, 13 unmapped");
+  EXPECT_EQ(describe_frame_use(c), "100 decoded, 7 unknown id, 13 unmapped");
   EXPECT_EQ(describe_rejections(c), "rejected: 1 checksum, 2 counter, 3 length, 4 range, 5 invalid");
   const PortTotals ports{8, 90, 9, 10};
   EXPECT_EQ(
       health_line(c, ports, NavMode::kInvalid),
-      "rx 120 frames (100 used, 7 unknown id, 13 unmapped); rejected: 1 checksum, 2 counter, 3 length, "
-      "4 range, 5 invalid; 6 timeouts; tx 90 sent, 9 dropped, 10 failed; kernel rx drops 8; mode invalid");
+      "rx 120 frames (100 decoded, 7 unknown id, 13 unmapped); rejected: 1 checksum, 2 counter, 3 length, "
+      "4 range, 5 invalid; 6 sensor timeouts; tx 90 sent, 9 dropped, 10 failed; kernel rx drops 8; mode "
+      "invalid");
   EXPECT_TRUE(health_line(c, ports, NavMode::kDeadReckoning).ends_with("; mode dead_reckoning"));
 }
 

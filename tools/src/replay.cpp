@@ -231,6 +231,7 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
   rc.unmapped = result.counters.unmapped;
   rc.other_interface = result.other_interface;
   rc.bad_log_lines = result.bad_log_lines;
+  rc.sensor_timeouts = result.counters.timeouts;
   if (first_record_ns) {
     rc.first_frame_s = static_cast<double>(*first_record_ns) * 1e-9;
     rc.last_frame_s = static_cast<double>(last_record_ns) * 1e-9;
@@ -248,6 +249,7 @@ ReplayResult run_replay(const Config& config, const ReplayOptions& options) {
     c.rejected_counter = m.rejected_counter;
     c.rejected_length = m.rejected_length;
     c.rejected_range = m.rejected_range;
+    c.rejected_invalid = m.rejected_invalid;
     rc.messages.push_back(c);
   }
   SummaryInputs si;

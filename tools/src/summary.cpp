@@ -88,20 +88,22 @@ std::string id_text(std::uint32_t id, bool extended) {
 }
 
 struct Rejections {
-  std::uint64_t checksum = 0, counter = 0, length = 0, range = 0;
+  std::uint64_t checksum = 0, counter = 0, length = 0, range = 0, invalid = 0;
   void add(const MessageFrameCounts& m) {
     checksum += m.rejected_checksum;
     counter += m.rejected_counter;
     length += m.rejected_length;
     range += m.rejected_range;
+    invalid += m.rejected_invalid;
   }
-  [[nodiscard]] std::uint64_t total() const { return checksum + counter + length + range; }
+  [[nodiscard]] std::uint64_t total() const { return checksum + counter + length + range + invalid; }
   void emit(JsonEmitter& j) const {
     j.begin_object("rejected");
     j.integer("checksum", checksum);
     j.integer("counter", counter);
     j.integer("length", length);
     j.integer("range", range);
+    j.integer("invalid", invalid);
     j.integer("total", total());
     j.end_object();
   }
@@ -199,6 +201,7 @@ void write_summary_json(std::ostream& out, const SummaryInputs& inputs, const Ru
   j.integer("unmapped", counters.unmapped);
   j.integer("other_interface", counters.other_interface);
   j.integer("bad_log_lines", counters.bad_log_lines);
+  j.integer("sensor_timeouts", counters.sensor_timeouts);
   all.emit(j);
   j.begin_array("messages");
   for (const MessageFrameCounts& m : counters.messages) {

@@ -36,7 +36,7 @@ struct PortTotals {
 
 // The periodic health log line of `navgw run`: the pipeline's counters in the words of
 // describe_frame_use/describe_rejections, the ports' totals and the mode by its NAV_MODE label, e.g.
-// "rx 120 frames (100 used, 0 unknown id, 20 unmapped); rejected: 0 checksum, ...; mode navigating".
+// "rx 120 frames (100 decoded, 0 unknown id, 20 unmapped); rejected: 0 checksum, ...; mode navigating".
 [[nodiscard]] std::string health_line(const PipelineCounters& counters, const PortTotals& ports,
                                       NavMode mode);
 

@@ -44,7 +44,7 @@ struct PipelineCounters {
 };
 
 // The words of these counters wherever a person reads them (the replay console, the daemon's health line;
-// summary.json uses the same names as keys): "N used, N unknown id, N unmapped".
+// summary.json uses the same names as keys, "decoded" for `accepted`): "N decoded, N unknown id, N unmapped".
 [[nodiscard]] std::string describe_frame_use(const PipelineCounters& counters);
 // "rejected: N checksum, N counter, N length, N range, N invalid".
 [[nodiscard]] std::string describe_rejections(const PipelineCounters& counters);

@@ -12,7 +12,7 @@
 //   "distance": {"odometer_m", "path_m"},
 //   "time_faults": {"gaps", "bridged", "out_of_order"},          (the time rule of the last solution)
 //   "frames": {"input", "decoded", "unknown_id", "unmapped", "other_interface", "bad_log_lines",
-//              "rejected": {"checksum", "counter", "length", "range", "total"},
+//              "sensor_timeouts", "rejected": {"checksum", "counter", "length", "range", "invalid", "total"},
 //              "messages": [{"bus", "name", "id", "decoded", "rejected": {...}}, ...],
 //              "output", "output_messages": [{"name", "id", "frames"}, ...]},
 //   "solutions": {"count", "with_position"},
@@ -51,6 +51,7 @@ struct MessageFrameCounts {
   std::uint64_t rejected_counter = 0;   // E2E alive counter repeated or jumping
   std::uint64_t rejected_length = 0;    // shorter than the DBC length
   std::uint64_t rejected_range = 0;     // a mapped signal outside its DBC [min|max]
+  std::uint64_t rejected_invalid = 0;   // the message declared invalid by the E2E hysteresis
 };
 
 struct OutputFrameCounts {
@@ -67,6 +68,7 @@ struct RunCounters {
   std::uint64_t unmapped = 0;         // the id is in a DBC, but the configuration uses none of its signals
   std::uint64_t other_interface = 0;  // replay: on an interface no bus of the configuration reads
   std::uint64_t bad_log_lines = 0;    // replay: lines of the log that are not frames
+  std::uint64_t sensor_timeouts = 0;  // sensor timeout events (PipelineCounters::timeouts)
   double first_frame_s = std::numeric_limits<double>::quiet_NaN();  // sensor time base
   double last_frame_s = std::numeric_limits<double>::quiet_NaN();
   std::vector<MessageFrameCounts> messages;  // the rejection totals are sums over these
