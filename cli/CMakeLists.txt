@@ -15,6 +15,9 @@ target_include_directories(navgw_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(navgw_cli
   PUBLIC navgw::tools navgw::sim navgw::gateway
   PRIVATE navgw::warnings CLI11::CLI11 fmt::fmt)
+# shipped_data_file() (cli.hpp): the build tree's binary takes the shipped data files from the source tree.
+set_property(SOURCE src/data_files.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             NAVGW_BUILD_BINARY_DIR="$<TARGET_FILE_DIR:navgw>" NAVGW_BUILD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(navgw src/main.cpp)
 target_link_libraries(navgw PRIVATE navgw::cli CLI11::CLI11 navgw::warnings)

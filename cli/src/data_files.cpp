@@ -12,10 +12,13 @@
 namespace navgw::gw {
 
 std::vector<std::filesystem::path> data_file_candidates(const std::filesystem::path& exe,
-                                                        std::string_view relative) {
-  const std::filesystem::path bin = exe.parent_path();
-  return {(bin / "../../.." / relative).lexically_normal(),
-          (bin / "../share/navgw" / relative).lexically_normal()};
+                                                        std::string_view relative, const BuildTree& build) {
+  const std::filesystem::path bin = exe.parent_path().lexically_normal();
+  std::vector<std::filesystem::path> candidates;
+  if (bin == build.binary_dir.lexically_normal())
+    candidates.push_back((build.source_dir / relative).lexically_normal());
+  candidates.push_back((bin / "../share/navgw" / relative).lexically_normal());
+  return candidates;
 }
 
 std::filesystem::path shipped_data_file(std::string_view relative) {
@@ -25,8 +28,12 @@ std::filesystem::path shipped_data_file(std::string_view relative) {
     throw CliError(fmt::format("cannot find the default {}: /proc/self/exe: {}; give the file explicitly",
                                relative, ec.message()));
   }
+  // NAVGW_BUILD_BINARY_DIR and NAVGW_BUILD_SOURCE_DIR: cli/CMakeLists.txt. The build directory may be
+  // reached through a symbolic link, /proc/self/exe never is.
+  const BuildTree build{std::filesystem::weakly_canonical(NAVGW_BUILD_BINARY_DIR, ec),
+                        NAVGW_BUILD_SOURCE_DIR};
   std::string looked_at;
-  for (const std::filesystem::path& candidate : data_file_candidates(exe, relative)) {
+  for (const std::filesystem::path& candidate : data_file_candidates(exe, relative, build)) {
     if (std::filesystem::is_regular_file(candidate, ec)) return candidate;
     looked_at += fmt::format("\n  {}", candidate.string());
   }

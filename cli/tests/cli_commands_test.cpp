@@ -233,12 +233,46 @@ TEST(BoundedInputCli, AReplayOrDecodeWithNoUsableLineExitsNonZero) {
   }
 }
 
-TEST(DataFiles, BuildTreeThenInstallation) {
-  EXPECT_EQ(data_file_candidates("/src/navgw/build/release/cli/navgw", "dbc/nav_output.dbc"),
+TEST(DataFiles, TheBuildTreesBinaryUsesTheSourceTreeAnyOtherItsInstallation) {
+  // GIVEN a build tree outside the source tree
+  const BuildTree build{"/tmp/navgw-build/cli", "/src/navgw"};
+  // THEN its own binary takes the source tree's file, then an installation beside it
+  EXPECT_EQ(data_file_candidates("/tmp/navgw-build/cli/navgw", "dbc/nav_output.dbc", build),
             (std::vector<std::filesystem::path>{"/src/navgw/dbc/nav_output.dbc",
-                                                "/src/navgw/build/release/share/navgw/dbc/nav_output.dbc"}));
-  EXPECT_EQ(data_file_candidates("/opt/navgw/bin/navgw", "dbc/nav_output.dbc").at(1),
-            std::filesystem::path("/opt/navgw/share/navgw/dbc/nav_output.dbc"));
+                                                "/tmp/navgw-build/share/navgw/dbc/nav_output.dbc"}));
+  // AND an installed binary only its installation, even where the source tree still exists
+  EXPECT_EQ(data_file_candidates("/opt/navgw/bin/navgw", "dbc/nav_output.dbc", build),
+            (std::vector<std::filesystem::path>{"/opt/navgw/share/navgw/dbc/nav_output.dbc"}));
+}
+
+TEST(DataFiles, AnInstalledBinaryFindsItsDbcInShareAndSaysWhereItLookedWithout) {
+  // GIVEN the binary installed as <prefix>/bin/navgw, first without <prefix>/share/navgw/dbc/
+  const std::filesystem::path prefix = test_dir("installed");
+  std::filesystem::create_directories(prefix / "bin");
+  std::filesystem::copy_file(NAVGW_BINARY, prefix / "bin/navgw");
+  const std::string installed = "'" + (prefix / "bin/navgw").string() + "'";
+  const std::string dir = prefix.string();
+  ASSERT_EQ(run_shell(navgw() + " sim urban --duration 2 --dbc '" + kSensorsDbc + "' --out-log '" + dir +
+                      "/drive.log' > '" + dir + "/sim.out' 2>&1"),
+            0)
+      << read_file(dir + "/sim.out");
+  ASSERT_EQ(run_shell(navgw() + " replay --config '" + kSensorsConfig + "' '" + dir + "/drive.log' --out '" +
+                      dir + "/replay' > '" + dir + "/replay.out' 2>&1"),
+            0)
+      << read_file(dir + "/replay.out");
+  const std::string evaluate =
+      " log evaluate '" + dir + "/replay/nav.log' --out '" + dir + "/eval' > '" + dir + "/eval.out' 2>&1";
+  // WHEN it evaluates with the default --dbc
+  // THEN it fails naming the installed place, not the source tree its build came from
+  EXPECT_EQ(run_shell(installed + evaluate), 1);
+  const std::string missing = read_file(dir + "/eval.out");
+  EXPECT_NE(missing.find("cannot find the default dbc/nav_output.dbc"), std::string::npos) << missing;
+  EXPECT_NE(missing.find((prefix / "share/navgw/dbc/nav_output.dbc").string()), std::string::npos) << missing;
+  EXPECT_EQ(missing.find(kSource + "/dbc/"), std::string::npos) << missing;
+  // AND with the DBC installed in <prefix>/share/navgw/dbc/ it finds it there
+  std::filesystem::create_directories(prefix / "share/navgw/dbc");
+  std::filesystem::copy_file(kSource + "/dbc/nav_output.dbc", prefix / "share/navgw/dbc/nav_output.dbc");
+  EXPECT_EQ(run_shell(installed + evaluate), 0) << read_file(dir + "/eval.out");
 }
 
 TEST(DataFiles, SimAndEvaluateFindTheirDefaultDbcFromAnyWorkingDirectory) {

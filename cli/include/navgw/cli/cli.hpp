@@ -37,15 +37,25 @@ class CliError : public std::runtime_error {
   int exit_code_;
 };
 
-// Where a data file navgw ships (`relative`, e.g. "dbc/nav_output.dbc") can be, in the order looked at,
-// for the executable `exe`: the source tree of a build tree (<src>/build/<type>/cli/navgw -> <src>/), then
-// an installation (<prefix>/bin/navgw -> <prefix>/share/navgw/). Paths are lexically normal.
-[[nodiscard]] std::vector<std::filesystem::path> data_file_candidates(const std::filesystem::path& exe,
-                                                                      std::string_view relative);
+// The build tree an executable was built in: the directory CMake put it in and the source tree it was
+// built from, both known at build time.
+struct BuildTree {
+  std::filesystem::path binary_dir;
+  std::filesystem::path source_dir;
+};
 
-// The first existing data_file_candidates() of the running executable (/proc/self/exe), so that the
-// defaults of --dbc options do not depend on the working directory. CliError listing every place looked
-// at when there is none.
+// Where a data file navgw ships (`relative`, e.g. "dbc/nav_output.dbc") can be, in the order looked at,
+// for the executable `exe`: the source tree when `exe` is the build tree's own binary (in
+// `build.binary_dir`), then the installation beside it (<prefix>/bin/navgw -> <prefix>/share/navgw/, the
+// layout `cmake --install` writes). Paths are lexically normal; `exe` and `build.binary_dir` are compared
+// as given, so the caller passes canonical paths.
+[[nodiscard]] std::vector<std::filesystem::path> data_file_candidates(const std::filesystem::path& exe,
+                                                                      std::string_view relative,
+                                                                      const BuildTree& build);
+
+// The first existing data_file_candidates() of the running executable (/proc/self/exe) and the build that
+// made it, so that the defaults of --dbc options depend neither on the working directory nor on where the
+// build tree lies. CliError listing every place looked at when there is none.
 [[nodiscard]] std::filesystem::path shipped_data_file(std::string_view relative);
 
 // `navgw port`: SocketCAN port tools (listen, send, demo) — the port-level demonstration.
