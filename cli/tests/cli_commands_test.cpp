@@ -1,6 +1,6 @@
 // The real binary's commands where their words and files meet: `navgw dbc encode --e2e` frames through
 // `navgw replay`, the replay console against summary.json, and the default DBCs found from the executable
-// whatever the working directory.
+// whatever the working directory, and the README's examples as a new user copies them.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -9,7 +9,9 @@
 #include <fstream>
 #include <iterator>
 #include <regex>
+#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "navgw/cli/cli.hpp"
@@ -328,6 +330,53 @@ TEST(DbcCli, ACandbExportLoadsAndDecodesWithItsLongNames) {
   EXPECT_NE(decoded.find("\"name\":\"SSS123456789012345678901234567890123\""), std::string::npos) << decoded;
   EXPECT_NE(decoded.find("\"signal_1_12345678901234567890123456789013\":7"), std::string::npos) << decoded;
   EXPECT_EQ(decoded.find("_0000"), std::string::npos) << decoded;
+}
+
+// The commands of the README's fenced blocks, continuation lines joined, comments removed.
+std::vector<std::string> readme_commands(const std::string& readme) {
+  std::vector<std::string> commands;
+  std::istringstream in(readme);
+  bool fenced = false;
+  std::string command;
+  for (std::string line; std::getline(in, line);) {
+    if (line.starts_with("```")) {
+      fenced = !fenced;
+      continue;
+    }
+    if (!fenced) continue;
+    if (const std::size_t hash = line.find(" #"); hash != std::string::npos) line.erase(hash);
+    const bool continued = !line.empty() && line.back() == '\\';
+    command += continued ? line.substr(0, line.size() - 1) : line;
+    if (!continued) commands.push_back(std::exchange(command, ""));
+  }
+  return commands;
+}
+
+// Issue #14: the examples wrote drive.log, truth.csv and out/ into the repository root and called navgw
+// from PATH without saying so.
+TEST(ReadmeExamples, RunTheBuildTreesBinaryAndWriteIntoBuild) {
+  std::size_t navgw_commands = 0;
+  for (const std::string& command : readme_commands(read_file(kSource + "/README.md"))) {
+    std::istringstream words(command);
+    std::vector<std::string> w{std::istream_iterator<std::string>(words),
+                               std::istream_iterator<std::string>()};
+    if (!w.empty() && w[0] == "sudo") w.erase(w.begin());
+    if (w.empty() || !w[0].ends_with("navgw")) continue;
+    ++navgw_commands;
+    // THEN each runs the build tree's binary, as the command reference says
+    EXPECT_EQ(w[0], "build/release/cli/navgw") << command;
+    // AND every file it writes lies under build/ (sim's --truth is an output, replay's an input)
+    const bool sim = w.size() > 1 && w[1] == "sim";
+    for (std::size_t i = 1; i + 1 < w.size(); ++i) {
+      const std::string& option = w[i];
+      const bool output = option == "--out" || option == "--out-log" || option == "-o" ||
+                          option == "--signals" || option == ">" || (sim && option == "--truth");
+      if (output) {
+        EXPECT_TRUE(w[i + 1].starts_with("build/")) << option << " " << w[i + 1] << " in: " << command;
+      }
+    }
+  }
+  EXPECT_GE(navgw_commands, 5U) << "the README's examples were not found";
 }
 
 }  // namespace
