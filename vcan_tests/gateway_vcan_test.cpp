@@ -2,7 +2,8 @@
 // real time, `navgw run` navigates from it and sends its frames on the same bus, candump records the bus.
 // The capture is then checked against `navgw replay` of the same log (run in-process here) and against
 // what was injected: sensor dropout, corrupted and short frames, the interface going down, a flood of
-// foreign ids, a malformed configuration, a corrupt state file.
+// foreign ids, a malformed configuration, a corrupt state file; and the demo, whose live view must not
+// disturb the player it shows.
 #include <gtest/gtest.h>
 
 #include <linux/can.h>
@@ -20,6 +21,7 @@
 #include <map>
 #include <numbers>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -52,6 +54,7 @@ constexpr std::uint32_t kImuRates = 0x170;
 constexpr std::uint32_t kImuAccel = 0x171;
 constexpr std::uint32_t kNavStatus = 0x600;
 constexpr std::uint32_t kNavTime = 0x601;
+constexpr std::uint32_t kNavLatitude = 0x602;  // 100 Hz
 
 // Where the example configuration starts (Munich, facing east): 3 s parked, then 60 m, a left turn,
 // 40 m, a stop. About 17 s of drive.
@@ -718,6 +721,158 @@ TEST(GatewayVcan, ASecondTransmitterOnAnOutputIdShowsInNavEventsAndTheLog) {
   EXPECT_NE(log.find("vcan0: the other transmitter on navgw's output ids has gone quiet: 1 frame(s)"),
             std::string::npos)
       << log;
+}
+
+constexpr std::int64_t kStatusPeriodNs = 100'000'000;  // NAV_STATUS's cycle (dbc/nav_output.dbc)
+
+// The silences of one id on the bus: each (last frame before, first frame after) longer than `longer_than_s`.
+std::vector<std::pair<std::int64_t, std::int64_t>> silences(const std::vector<Record>& capture,
+                                                            std::uint32_t id, double longer_than_s) {
+  std::vector<std::pair<std::int64_t, std::int64_t>> out;
+  std::int64_t last_ns = -1;
+  for (const Record& r : capture) {
+    if (r.frame.id != id) continue;
+    if (last_ns >= 0 && seconds(r.t_ns - last_ns) > longer_than_s) out.emplace_back(last_ns, r.t_ns);
+    last_ns = r.t_ns;
+  }
+  return out;
+}
+
+// GIVEN the demo's live part (gateway/scripts/vcan_demo.sh, as `./setup.sh demo` runs it) on a 30 s urban
+// drive, THEN watching does not disturb what is watched. Issue #14: a view that grepped the growing capture
+// every 10 s stalled canplayer in the single-CPU guest for 0.3-0.6 s at each view, and the status frames
+// reported the IMU and wheels timed out. What is asserted holds on a loaded host too:
+// - no NAV_STATUS frame while the player plays (after the first 2 s: the sensors start timed out) reports
+//   an IMU or wheel timeout while the player and navgw ran at their nominal rates: each such frame must
+//   follow, within one status period (100 ms), a silence of the sensor on the bus longer than its timeout
+//   (two cycles: IMU 2 x 10 ms, wheels 2 x 20 ms) or a silence of navgw's own 100 Hz NAV_LATITUDE longer
+//   than two of its cycles (navgw itself did not run: a starved guest, not a wrong flag);
+// - the view starts no process while the player plays (a fork in the guest costs the IMU its 20 ms; the
+//   old view started five every 10 s): the demo runs with the commands it could start (tail, grep, awk,
+//   ...) wrapped to note when they start, and none starts from the player's start to the drive's end. That
+//   is a count, not a timing: a loaded host cannot change it;
+// - the player did not stall at the views: at most one silence of the IMU longer than 250 ms (below the old
+//   view's shortest stall, which came at both views of a 30 s drive, at 10 and 20 s; a loaded host may
+//   stall the guest once). Shorter stalls, which a loaded host causes, are printed, not asserted.
+TEST(GatewayVcan, TheDemoLiveViewDoesNotStallThePlayer) {
+  const std::string dir = std::filesystem::absolute(scratch("demo")).string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(sh("'" + kNavgw + "' sim urban --duration 30 --dbc '" + kSensorDbc + "' --out-log '" + dir +
+               "/drive.log' --truth '" + dir + "/truth.csv' > '" + dir + "/sim.out' 2>&1"),
+            0)
+      << read_file(dir + "/sim.out");
+  // Every command the demo could start from PATH, wrapped: "<uptime s> <name>" in started.log, then the
+  // command.
+  const std::string bin = dir + "/bin";
+  std::filesystem::create_directories(bin);
+  for (const std::string_view name : {"awk", "canplayer", "candump", "cat", "cut", "date", "grep", "head",
+                                      "sed", "sleep", "sort", "tail", "tr", "wc"}) {
+    std::string real;
+    for (const std::string_view path : {"/usr/bin/", "/bin/", "/usr/local/bin/"}) {
+      const std::string candidate = std::string(path) + std::string(name);
+      if (real.empty() && ::access(candidate.c_str(), X_OK) == 0) real = candidate;
+    }
+    if (real.empty()) continue;  // not installed: the demo cannot start it either
+    std::ofstream(bin + "/" + std::string(name))
+        << "#!/bin/sh\nread -r up rest < /proc/uptime\necho \"$up " << name << "\" >> '" << dir
+        << "/started.log'\nexec " << real << " \"$@\"\n";
+    std::filesystem::permissions(bin + "/" + std::string(name), std::filesystem::perms::owner_all);
+  }
+  const int status = sh("PATH='" + bin + "':\"$PATH\" sh '" + kSource + "/gateway/scripts/vcan_demo.sh' '" +
+                        kNavgw + "' '" + dir + "' > '" + dir + "/demo.out' 2>&1");
+  const std::string shown = read_file(dir + "/demo.out");
+  std::printf("%s", shown.c_str());
+  ASSERT_EQ(status, 0) << shown;
+  // The player plays at most at the log's pace: from its start for at least the drive's length.
+  const std::vector<Record> drive = read_log(dir + "/drive.log");
+  ASSERT_FALSE(drive.empty());
+  const double drive_s = seconds(drive.back().t_ns - drive.front().t_ns);
+  std::vector<std::pair<double, std::string>> started;
+  {
+    std::istringstream in(read_file(dir + "/started.log"));
+    double t = 0.0;
+    for (std::string name; in >> t >> name;)
+      started.emplace_back(t, name);
+  }
+  const auto player =
+      std::find_if(started.begin(), started.end(), [](const auto& e) { return e.second == "canplayer"; });
+  ASSERT_NE(player, started.end()) << "the demo did not start canplayer from PATH";
+  std::size_t during_play = 0;
+  for (const auto& [t, name] : started) {
+    if (t <= player->first || t >= player->first + drive_s) continue;
+    ++during_play;
+    ADD_FAILURE() << "the demo started " << name << " " << t - player->first << " s into the play";
+  }
+  std::printf("%zu commands started by the demo, %zu of them while the player played its %.1f s\n",
+              started.size(), during_play, drive_s);
+  std::size_t views = 0;
+  for (std::size_t p = 0; (p = shown.find("  t+", p)) != std::string::npos; ++p)
+    ++views;
+  EXPECT_GE(views, 2U) << "a view line every 10 s of the 30 s drive";
+  EXPECT_EQ(shown.find("mode  "), std::string::npos) << "a view without a mode";
+
+  const std::vector<Record> capture = read_log(dir + "/capture.log");
+  std::int64_t first_played_ns = -1, last_played_ns = -1;
+  for (const Record& r : capture) {
+    if (is_output(r.frame.id)) continue;
+    if (first_played_ns < 0) first_played_ns = r.t_ns;
+    last_played_ns = r.t_ns;
+  }
+  ASSERT_GE(first_played_ns, 0) << "no played frame in the capture";
+  EXPECT_GT(seconds(last_played_ns - first_played_ns), 28.0) << "the whole drive was played";
+
+  // Silences longer than two cycles (dbc/vehicle_sensors.dbc, dbc/nav_output.dbc GenMsgCycleTime).
+  const auto rates_out = silences(capture, kImuRates, 0.020);
+  const auto accel_out = silences(capture, kImuAccel, 0.020);
+  std::vector<std::pair<std::int64_t, std::int64_t>> imu_out = rates_out;
+  imu_out.insert(imu_out.end(), accel_out.begin(), accel_out.end());
+  const auto wheels_out = silences(capture, kWheelSpeeds, 0.040);
+  const auto navgw_out = silences(capture, kNavLatitude, 0.020);
+  const auto within_a_status_period = [](const std::vector<std::pair<std::int64_t, std::int64_t>>& gaps,
+                                         std::int64_t t) {
+    return std::any_of(gaps.begin(), gaps.end(),
+                       [t](const auto& g) { return g.first < t && g.second + kStatusPeriodNs >= t; });
+  };
+  MessageReader nav_status("NAV_STATUS");
+  std::size_t checked = 0, imu_timeouts = 0, wheel_timeouts = 0, invalid = 0, navgw_stalled = 0;
+  for (const Record& r : capture) {
+    if (!nav_status.read(r.frame)) continue;
+    if (r.t_ns < first_played_ns + 2'000'000'000 || r.t_ns > last_played_ns) continue;
+    ++checked;
+    const bool imu = nav_status["IMU_TIMEOUT"] == 1.0;
+    const bool wheels = nav_status["WHEELS_TIMEOUT"] == 1.0;
+    imu_timeouts += imu ? 1U : 0U;
+    wheel_timeouts += wheels ? 1U : 0U;
+    invalid += nav_status["NAV_MODE"] == 4.0 ? 1U : 0U;  // NAV_MODE's VAL_ "invalid"
+    if (!imu && !wheels) continue;
+    if (within_a_status_period(navgw_out, r.t_ns)) {
+      ++navgw_stalled;
+      continue;
+    }
+    EXPECT_TRUE(!imu || within_a_status_period(imu_out, r.t_ns))
+        << "IMU_TIMEOUT " << seconds(r.t_ns - first_played_ns)
+        << " s into the drive, the IMU frames kept coming";
+    EXPECT_TRUE(!wheels || within_a_status_period(wheels_out, r.t_ns))
+        << "WHEELS_TIMEOUT " << seconds(r.t_ns - first_played_ns)
+        << " s into the drive, the wheel frames kept "
+        << "coming";
+  }
+  const auto stalls = silences(capture, kImuRates, 0.250);
+  double longest_s = 0.0;
+  for (const auto& [before, after] : silences(capture, kImuRates, 0.0))
+    longest_s = std::max(longest_s, seconds(after - before));
+  std::printf(
+      "%zu NAV_STATUS frames while playing: %zu with IMU_TIMEOUT, %zu with WHEELS_TIMEOUT (%zu of them while "
+      "navgw itself stalled), %zu with NAV_MODE invalid; IMU silences > 20 ms: %zu, > 250 ms: %zu, longest "
+      "%.1f ms; navgw's silences > 20 ms: %zu\n",
+      checked, imu_timeouts, wheel_timeouts, navgw_stalled, invalid, rates_out.size(), stalls.size(),
+      longest_s * 1e3, navgw_out.size());
+  for (const auto& [before, after] : stalls)
+    std::printf("  the player stalled %.1f ms from %.1f s into the drive\n", seconds(after - before) * 1e3,
+                seconds(before - first_played_ns));
+  EXPECT_GT(checked, 100U) << "NAV_STATUS (10 Hz) while playing";
+  EXPECT_LE(stalls.size(), 1U) << "the player stalled more than once";
 }
 
 // GIVEN a configuration with a misspelt key, THEN navgw run exits with status 2 before touching the bus and

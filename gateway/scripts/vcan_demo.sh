@@ -39,12 +39,8 @@ view() {
     [ -n "$start_s" ] || start_s=$now_s
     case $line in
       *"] rx "*" frames "*)
-        # The mode is the counters line's last word: a number (dbc/nav_output.dbc NAV_MODE) or its name.
+        # The mode is the counters line's last word, its name (dbc/nav_output.dbc NAV_MODE's VAL_ labels).
         mode=${line##* }
-        case $mode in
-          0) mode=initialising ;; 1) mode=aligning ;; 2) mode=navigating ;; 3) mode=dead_reckoning ;;
-          4) mode=invalid ;;
-        esac
         ;;
       *"] solution: "*)
         # lat X deg, lon X deg, heading X deg, speed X m/s, odometer X m, 1-sigma north X m
