@@ -1,6 +1,6 @@
 // The real binary's commands where their words and files meet: `navgw dbc encode --e2e` frames through
 // `navgw replay`, the replay console against summary.json, and the default DBCs found from the executable
-// whatever the working directory.
+// whatever the working directory, and the README's examples as a new user copies them.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -9,7 +9,9 @@
 #include <fstream>
 #include <iterator>
 #include <regex>
+#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "navgw/cli/cli.hpp"
@@ -95,11 +97,11 @@ TEST(EncodeCli, E2eFramesPassTheGatewaysChecks) {
   const std::string log = encoded_baro_log(dir, true);
   // WHEN the gateway replays them with the shipped configuration
   const std::string console = replay_console(dir, log);
-  // THEN no frame fails the checksum or the counter check, and all but the first are used (the validity
+  // THEN no frame fails the checksum or the counter check, and all but the first are decoded (the validity
   // hysteresis trusts a message from its second good frame on)
   EXPECT_EQ(count_before(console, "checksum"), 0) << console;
   EXPECT_EQ(count_before(console, "counter"), 0) << console;
-  EXPECT_EQ(count_before(console, "used"), 19) << console;
+  EXPECT_EQ(count_before(console, "decoded"), 19) << console;
   EXPECT_EQ(count_before(console, "invalid"), 1) << console;
 }
 
@@ -111,7 +113,7 @@ TEST(EncodeCli, WithoutE2eAProtectedMessageWarnsAndIsRejected) {
   // Every frame fails its checksum: nothing was usable, which the replay reports with exit status 1.
   const std::string console = replay_console(dir, log, 1);
   EXPECT_EQ(count_before(console, "checksum"), 20) << console;
-  EXPECT_EQ(count_before(console, "used"), 0) << console;
+  EXPECT_EQ(count_before(console, "decoded"), 0) << console;
   EXPECT_NE(console.find(log + ": no line was usable"), std::string::npos) << console;
 }
 
@@ -145,15 +147,26 @@ TEST(ReplayCli, ConsoleAndSummaryJsonCountTheUnusedFramesAlike) {
   // WHEN it is replayed
   const std::string console = replay_console(dir, log);
   const std::string summary = read_file(dir + "/replay/summary.json");
-  // THEN the console and summary.json give each reason the same name and number
-  EXPECT_EQ(count_before(console, "used"), 2) << console;
+  // THEN the console and summary.json give each count the same name and number
+  EXPECT_EQ(count_before(console, "decoded"), 2) << console;
   EXPECT_EQ(count_before(console, "unknown id"), 1) << console;
   EXPECT_EQ(count_before(console, "unmapped"), 3) << console;
   EXPECT_EQ(count_before(console, "on other interfaces"), 1) << console;
-  EXPECT_EQ(json_integer(summary, "decoded"), 2) << summary;
-  EXPECT_EQ(json_integer(summary, "unknown_id"), 1) << summary;
-  EXPECT_EQ(json_integer(summary, "unmapped"), 3) << summary;
-  EXPECT_EQ(json_integer(summary, "other_interface"), 1) << summary;
+  const std::pair<std::string, std::string> words_and_keys[] = {{"decoded", "decoded"},
+                                                                {"unknown id", "unknown_id"},
+                                                                {"unmapped", "unmapped"},
+                                                                {"on other interfaces", "other_interface"},
+                                                                {"bad log lines", "bad_log_lines"},
+                                                                {"checksum", "checksum"},
+                                                                {"counter", "counter"},
+                                                                {"length", "length"},
+                                                                {"range", "range"},
+                                                                {"invalid", "invalid"},
+                                                                {"sensor timeouts", "sensor_timeouts"}};
+  for (const auto& [words, key] : words_and_keys) {
+    EXPECT_NE(count_before(console, words), -1) << words << " in " << console;
+    EXPECT_EQ(count_before(console, words), json_integer(summary, key)) << key << " in " << summary;
+  }
 }
 
 // Bounded input (issue #16 item 5): what the binary says and returns for inputs that used to hang, crash or
@@ -222,12 +235,46 @@ TEST(BoundedInputCli, AReplayOrDecodeWithNoUsableLineExitsNonZero) {
   }
 }
 
-TEST(DataFiles, BuildTreeThenInstallation) {
-  EXPECT_EQ(data_file_candidates("/src/navgw/build/release/cli/navgw", "dbc/nav_output.dbc"),
+TEST(DataFiles, TheBuildTreesBinaryUsesTheSourceTreeAnyOtherItsInstallation) {
+  // GIVEN a build tree outside the source tree
+  const BuildTree build{"/tmp/navgw-build/cli", "/src/navgw"};
+  // THEN its own binary takes the source tree's file, then an installation beside it
+  EXPECT_EQ(data_file_candidates("/tmp/navgw-build/cli/navgw", "dbc/nav_output.dbc", build),
             (std::vector<std::filesystem::path>{"/src/navgw/dbc/nav_output.dbc",
-                                                "/src/navgw/build/release/share/navgw/dbc/nav_output.dbc"}));
-  EXPECT_EQ(data_file_candidates("/opt/navgw/bin/navgw", "dbc/nav_output.dbc").at(1),
-            std::filesystem::path("/opt/navgw/share/navgw/dbc/nav_output.dbc"));
+                                                "/tmp/navgw-build/share/navgw/dbc/nav_output.dbc"}));
+  // AND an installed binary only its installation, even where the source tree still exists
+  EXPECT_EQ(data_file_candidates("/opt/navgw/bin/navgw", "dbc/nav_output.dbc", build),
+            (std::vector<std::filesystem::path>{"/opt/navgw/share/navgw/dbc/nav_output.dbc"}));
+}
+
+TEST(DataFiles, AnInstalledBinaryFindsItsDbcInShareAndSaysWhereItLookedWithout) {
+  // GIVEN the binary installed as <prefix>/bin/navgw, first without <prefix>/share/navgw/dbc/
+  const std::filesystem::path prefix = test_dir("installed");
+  std::filesystem::create_directories(prefix / "bin");
+  std::filesystem::copy_file(NAVGW_BINARY, prefix / "bin/navgw");
+  const std::string installed = "'" + (prefix / "bin/navgw").string() + "'";
+  const std::string dir = prefix.string();
+  ASSERT_EQ(run_shell(navgw() + " sim urban --duration 2 --dbc '" + kSensorsDbc + "' --out-log '" + dir +
+                      "/drive.log' > '" + dir + "/sim.out' 2>&1"),
+            0)
+      << read_file(dir + "/sim.out");
+  ASSERT_EQ(run_shell(navgw() + " replay --config '" + kSensorsConfig + "' '" + dir + "/drive.log' --out '" +
+                      dir + "/replay' > '" + dir + "/replay.out' 2>&1"),
+            0)
+      << read_file(dir + "/replay.out");
+  const std::string evaluate =
+      " log evaluate '" + dir + "/replay/nav.log' --out '" + dir + "/eval' > '" + dir + "/eval.out' 2>&1";
+  // WHEN it evaluates with the default --dbc
+  // THEN it fails naming the installed place, not the source tree its build came from
+  EXPECT_EQ(run_shell(installed + evaluate), 1);
+  const std::string missing = read_file(dir + "/eval.out");
+  EXPECT_NE(missing.find("cannot find the default dbc/nav_output.dbc"), std::string::npos) << missing;
+  EXPECT_NE(missing.find((prefix / "share/navgw/dbc/nav_output.dbc").string()), std::string::npos) << missing;
+  EXPECT_EQ(missing.find(kSource + "/dbc/"), std::string::npos) << missing;
+  // AND with the DBC installed in <prefix>/share/navgw/dbc/ it finds it there
+  std::filesystem::create_directories(prefix / "share/navgw/dbc");
+  std::filesystem::copy_file(kSource + "/dbc/nav_output.dbc", prefix / "share/navgw/dbc/nav_output.dbc");
+  EXPECT_EQ(run_shell(installed + evaluate), 0) << read_file(dir + "/eval.out");
 }
 
 TEST(DataFiles, SimAndEvaluateFindTheirDefaultDbcFromAnyWorkingDirectory) {
@@ -251,6 +298,85 @@ TEST(SimCliDuration, LongerThanTheScenarioIsAnErrorNamingItsLength) {
   EXPECT_NE(read_file(dir + "/err").find("--duration 3600: scenario urban is only 617.6 s long"),
             std::string::npos)
       << read_file(dir + "/err");
+}
+
+// Issue #14 as a user meets it: a file as CANdb++ exports it, with 32-character names and the real ones in
+// System*LongSymbol, and the 64-bit bounds of an INT attribute in exponent form.
+TEST(DbcCli, ACandbExportLoadsAndDecodesWithItsLongNames) {
+  const std::string dir = test_dir("candb_export");
+  const std::string dbc = dir + "/candb.dbc";
+  std::ofstream(dbc)
+      << "VERSION \"\"\r\nNS_ :\r\nBS_:\r\nBU_: ECU\r\n"
+         "BO_ 256 SSS123456789012345678901234_0000: 2 ECU\r\n"
+         " SG_ signal_1_12345678901234567890123 : 0|8@1+ (1,0) [0|0] \"\" ECU\r\n"
+         "BA_DEF_ BU_ \"X\" INT -9.22337203685478E+018 1.84467440737096E+019;\r\n"
+         "BA_DEF_ BO_ \"SystemMessageLongSymbol\" STRING ;\r\n"
+         "BA_DEF_ SG_ \"SystemSignalLongSymbol\" STRING ;\r\n"
+         "BA_DEF_DEF_ \"X\" 0;\r\n"
+         "BA_ \"SystemMessageLongSymbol\" BO_ 256 \"SSS123456789012345678901234567890123\";\r\n"
+         "BA_ \"SystemSignalLongSymbol\" SG_ 256 signal_1_12345678901234567890123 "
+         "\"signal_1_12345678901234567890123456789013\";\r\n";
+  // WHEN navgw lints it and decodes a frame of it
+  EXPECT_EQ(run_shell(navgw() + " dbc lint '" + dbc + "' > '" + dir + "/lint.out' 2>&1"), 0)
+      << read_file(dir + "/lint.out");
+  EXPECT_EQ(run_shell("echo '(1.000000) can0 100#0703' | " + navgw() + " dbc decode '" + dbc + "' - > '" +
+                      dir + "/decode.out' 2> '" + dir + "/decode.err'"),
+            0)
+      << read_file(dir + "/decode.err");
+  // THEN it loads without errors (the clamped bounds are warnings) and the frame has the long names
+  EXPECT_NE(read_file(dir + "/lint.out").find(dbc + ": 0 error(s), 2 warning(s)"), std::string::npos)
+      << read_file(dir + "/lint.out");
+  const std::string decoded = read_file(dir + "/decode.out");
+  EXPECT_NE(decoded.find("\"name\":\"SSS123456789012345678901234567890123\""), std::string::npos) << decoded;
+  EXPECT_NE(decoded.find("\"signal_1_12345678901234567890123456789013\":7"), std::string::npos) << decoded;
+  EXPECT_EQ(decoded.find("_0000"), std::string::npos) << decoded;
+}
+
+// The commands of the README's fenced blocks, continuation lines joined, comments removed.
+std::vector<std::string> readme_commands(const std::string& readme) {
+  std::vector<std::string> commands;
+  std::istringstream in(readme);
+  bool fenced = false;
+  std::string command;
+  for (std::string line; std::getline(in, line);) {
+    if (line.starts_with("```")) {
+      fenced = !fenced;
+      continue;
+    }
+    if (!fenced) continue;
+    if (const std::size_t hash = line.find(" #"); hash != std::string::npos) line.erase(hash);
+    const bool continued = !line.empty() && line.back() == '\\';
+    command += continued ? line.substr(0, line.size() - 1) : line;
+    if (!continued) commands.push_back(std::exchange(command, ""));
+  }
+  return commands;
+}
+
+// Issue #14: the examples wrote drive.log, truth.csv and out/ into the repository root and called navgw
+// from PATH without saying so.
+TEST(ReadmeExamples, RunTheBuildTreesBinaryAndWriteIntoBuild) {
+  std::size_t navgw_commands = 0;
+  for (const std::string& command : readme_commands(read_file(kSource + "/README.md"))) {
+    std::istringstream words(command);
+    std::vector<std::string> w{std::istream_iterator<std::string>(words),
+                               std::istream_iterator<std::string>()};
+    if (!w.empty() && w[0] == "sudo") w.erase(w.begin());
+    if (w.empty() || !w[0].ends_with("navgw")) continue;
+    ++navgw_commands;
+    // THEN each runs the build tree's binary, as the command reference says
+    EXPECT_EQ(w[0], "build/release/cli/navgw") << command;
+    // AND every file it writes lies under build/ (sim's --truth is an output, replay's an input)
+    const bool sim = w.size() > 1 && w[1] == "sim";
+    for (std::size_t i = 1; i + 1 < w.size(); ++i) {
+      const std::string& option = w[i];
+      const bool output = option == "--out" || option == "--out-log" || option == "-o" ||
+                          option == "--signals" || option == ">" || (sim && option == "--truth");
+      if (output) {
+        EXPECT_TRUE(w[i + 1].starts_with("build/")) << option << " " << w[i + 1] << " in: " << command;
+      }
+    }
+  }
+  EXPECT_GE(navgw_commands, 5U) << "the README's examples were not found";
 }
 
 }  // namespace
