@@ -65,7 +65,8 @@ if(NAVGW_BUILD_TESTS)
       CandumpRealLogs RealDbc E2eRealData CodecGolden.Rav4 TimeoutMonitor.Rav4 DbcParser.LoadFromPath
       DbcParser.LoadForUse GrovesProfiles PlanarIns.Groves ProfileTrajectory.CarProfile TrajectoryCsvReader.ReadsThe
       PlanarNavigator.Rav4 MergeLogs.MergesTheRav4 TruthComparison.AGrovesProfile InsCliEndToEnd.ReproducesGroves
-      DbcDecode.ToyotaChecksums DbcDecode.EveryToyotaChecksum SimCli.GrovesProfile cli.dbc_decode_cli)
+      DbcDecode.ToyotaChecksums DbcDecode.EveryToyotaChecksum SimCli.GrovesProfile cli.dbc_decode_cli
+      IndependentDrive)
   list(JOIN navgw_real_data_tests "|" navgw_real_data_regex)
   add_test(NAME selfcontained.clone_real_data
            COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_BINARY_DIR}/selfcontained

@@ -15,7 +15,7 @@ independent generator's drive (its README) is one more case per grade: its CSVs 
 `navgw log encode-csv` into the build directory (never into the repository).
 
 Usage: docs/examples/accuracy_suite.py [--build build/release] [--seeds 20] [--jobs 2] [--scenario urban]
-           [--independent-drive ../shared/data/independent_drive] [--out DIR] [--markdown FILE]
+           [--independent-drive testdata/independent_drive] [--out DIR] [--markdown FILE]
 Writes DIR (default BUILD/accuracy_suite): one directory per run, results.json, and the markdown table
 (stdout, and --markdown FILE).
 """
@@ -135,7 +135,9 @@ def encode_independent_drive(navgw, data, out):
     """The independent drive's CSVs as one time-ordered candump log per grade (its README's way)."""
     csv_dir = out / "csv"
     csv_dir.mkdir(parents=True, exist_ok=True)
-    for name in ("truth", "imu_industrial", "imu_consumer", "wheels", "baro", "gnss"):
+    # The repository's copy (testdata/independent_drive) has the consumer unit only; the full set both.
+    grades = [g for g in GRADES if (data / f"imu_{g}.csv.xz").exists()]
+    for name in ("truth", "wheels", "baro", "gnss", *(f"imu_{g}" for g in grades)):
         target = csv_dir / f"{name}.csv"
         if not target.exists():
             with lzma.open(data / f"{name}.csv.xz") as src:
@@ -163,7 +165,7 @@ def encode_independent_drive(navgw, data, out):
                "GNSS_SPEED_ACCURACY=0.1"),
     ]
     logs = {}
-    for grade in GRADES:
+    for grade in grades:
         imu = f"imu_{grade}.csv"
         rates = encode(imu, "IMU_RATES", f"imu_rates_{grade}.log", "RATE_X=deg(wx)", "RATE_Y=deg(wy)",
                        "RATE_Z=deg(wz)")
@@ -236,7 +238,7 @@ def main():
                 for g in GRADES for p in PROFILES for s in range(1, a.seeds + 1)]
         if a.independent_drive:
             logs, truth = encode_independent_drive(navgw, Path(a.independent_drive), out / "independent")
-            jobs += [pool.submit(independent_runs, navgw, logs[g], truth, out / "independent", g) for g in GRADES]
+            jobs += [pool.submit(independent_runs, navgw, logs[g], truth, out / "independent", g) for g in logs]
         for job in concurrent.futures.as_completed(jobs):
             results += job.result()
     wall_s = time.monotonic() - start
