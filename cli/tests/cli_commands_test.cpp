@@ -332,13 +332,20 @@ TEST(DbcCli, ACandbExportLoadsAndDecodesWithItsLongNames) {
   EXPECT_EQ(decoded.find("_0000"), std::string::npos) << decoded;
 }
 
+struct ReadmeCommand {
+  std::string section;  // the "## " heading it is under
+  std::string text;
+};
+
 // The commands of the README's fenced blocks, continuation lines joined, comments removed.
-std::vector<std::string> readme_commands(const std::string& readme) {
-  std::vector<std::string> commands;
+std::vector<ReadmeCommand> readme_commands(const std::string& readme) {
+  std::vector<ReadmeCommand> commands;
   std::istringstream in(readme);
   bool fenced = false;
   std::string command;
+  std::string section;
   for (std::string line; std::getline(in, line);) {
+    if (!fenced && line.starts_with("## ")) section = line.substr(3);
     if (line.starts_with("```")) {
       fenced = !fenced;
       continue;
@@ -347,21 +354,28 @@ std::vector<std::string> readme_commands(const std::string& readme) {
     if (const std::size_t hash = line.find(" #"); hash != std::string::npos) line.erase(hash);
     const bool continued = !line.empty() && line.back() == '\\';
     command += continued ? line.substr(0, line.size() - 1) : line;
-    if (!continued) commands.push_back(std::exchange(command, ""));
+    if (!continued) commands.push_back({section, std::exchange(command, "")});
   }
   return commands;
 }
 
 // Issue #14: the examples wrote drive.log, truth.csv and out/ into the repository root and called navgw
-// from PATH without saying so.
+// from PATH without saying so. The deployment guide is the exception: there navgw is the installed
+// package's /usr/bin/navgw, on PATH, and its files are the user's.
 TEST(ReadmeExamples, RunTheBuildTreesBinaryAndWriteIntoBuild) {
   std::size_t navgw_commands = 0;
-  for (const std::string& command : readme_commands(read_file(kSource + "/README.md"))) {
+  std::size_t installed_commands = 0;
+  for (const auto& [section, command] : readme_commands(read_file(kSource + "/README.md"))) {
     std::istringstream words(command);
     std::vector<std::string> w{std::istream_iterator<std::string>(words),
                                std::istream_iterator<std::string>()};
     if (!w.empty() && w[0] == "sudo") w.erase(w.begin());
     if (w.empty() || !w[0].ends_with("navgw")) continue;
+    if (section.starts_with("Deployment")) {
+      ++installed_commands;
+      EXPECT_EQ(w[0], "navgw") << "the installed binary in: " << command;
+      continue;
+    }
     ++navgw_commands;
     // THEN each runs the build tree's binary, as the command reference says
     EXPECT_EQ(w[0], "build/release/cli/navgw") << command;
@@ -377,6 +391,7 @@ TEST(ReadmeExamples, RunTheBuildTreesBinaryAndWriteIntoBuild) {
     }
   }
   EXPECT_GE(navgw_commands, 5U) << "the README's examples were not found";
+  EXPECT_GE(installed_commands, 1U) << "the deployment guide's commands were not found";
 }
 
 }  // namespace
