@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "navgw/nav/earth.hpp"
+#include "navgw/nav/ekf.hpp"
+#include "navgw/nav/imu_grades.hpp"
 #include "navgw/nav/rotation.hpp"
 #include "navgw/sim/sensor_sim.hpp"
 #include "navgw/sim/trajectory.hpp"
@@ -262,6 +264,67 @@ TEST(InsNavigator, WithAPerfectImuAndNoAbsoluteAidingTheExactHeadingDoesNotMove)
   EXPECT_GT(compared, 10'000U);
   EXPECT_LT(worst_rad, 0.02 * kDegToRad);
   EXPECT_GT(least_sigma_rad, 0.95 * 2.0 * kDegToRad);
+}
+
+// GIVEN an industrial IMU whose z gyro bias is its turn-on bias plus the in-run Gauss-Markov wander (the
+// errors without states switched off, so that the bias is what the filter can see at rest), wheels, no GNSS,
+// and a drive of turns and 600 m straights between three 15 s stops
+// WHEN the strapdown filter navigates
+// THEN at the end of every stop its z gyro bias is within 3 sigma of the truth's, sigma being what 14 s of
+// zero-rate updates allow (the gyro's ARW over the rest after the detector's 1 s window): the bias is
+// re-pinned at every stop (issue #12), whatever the drive between did to it (without the zero-rate
+// updates after the first stop all three checks fail).
+TEST(InsNavigator, TheZGyroBiasIsPinnedAgainAtEveryStop) {
+  nav::TrajectorySpec spec = drive();
+  for (int stop = 0; stop < 3; ++stop) {
+    spec.segments.push_back(nav::SpeedSegment{0.0, 2.0});
+    spec.segments.push_back(nav::StopSegment{15.0, false});
+    spec.segments.push_back(nav::SpeedSegment{12.0, 1.5});
+    spec.segments.push_back(nav::TurnSegment{nav::TurnDirection::kLeft, 25.0, 90.0 * kDegToRad, 1.0});
+    spec.segments.push_back(nav::StraightSegment{600.0, 0.0});
+  }
+  nav::TrajectoryBuildResult built = nav::SegmentTrajectory::build(spec);
+  ASSERT_TRUE(built.ok());
+  nav::TrajectorySampler sampler(*built.trajectory);
+  nav::SimulatorConfig sc = nav::default_simulator_config(nav::ImuGrade::kIndustrial);
+  sc.imu.gyro.scale_factor_sigma = sc.imu.gyro.cross_coupling_sigma = 0.0;
+  sc.imu.gyro_g_sensitivity_sigma = 0.0;
+  nav::VehicleSimulator sim(sampler, sc, 3);
+
+  InsNavigatorConfig config;
+  config.common.odometry.geometry = spec.vehicle.geometry;
+  config.common.initial_position = spec.start.pos;
+  config.common.initial_heading_rad = spec.start.heading_rad;
+  config.common.has_baro = true;
+  const nav::ImuSensorConfig grade = nav::imu_grade_config(nav::ImuGrade::kIndustrial);
+  config.ekf.process = nav::process_noise_from_imu(grade, 1.0);
+  config.ekf.initial = nav::initial_sigma_from_imu(grade);
+  InsNavigator navigator(config);
+
+  const double sigma_at_stop_end = grade.gyro.noise_density / std::sqrt(14.0);
+  nav::SimEpoch e;
+  bool was_at_rest = false;
+  Solution last_at_rest;
+  double truth_bias_z = 0.0;
+  int stops_checked = 0;
+  while (sim.next(e) == nav::SimStatus::kOk) {
+    feed_imu_and_wheels(navigator, e);
+    if (e.has(nav::SimStream::kBaro)) navigator.update(BaroSample{e.t_s, e.baro.pressure_pa});
+    if (!e.has(nav::SimStream::kTruth)) continue;
+    const bool at_rest = e.truth.speed_mps < 1e-3;
+    if (at_rest && e.t_s > 40.0) {
+      navigator.fill(e.t_s, last_at_rest);
+      truth_bias_z = sim.imu().gyro_bias_radps().z();
+    }
+    if (was_at_rest && !at_rest && e.t_s > 40.0) {
+      // THEN, the last solution of the stop
+      ++stops_checked;
+      EXPECT_NEAR(last_at_rest.gyro_bias_z_radps, truth_bias_z, 3.0 * sigma_at_stop_end)
+          << "stop ending at " << e.t_s << " s";
+    }
+    was_at_rest = at_rest;
+  }
+  EXPECT_EQ(stops_checked, 3);
 }
 
 TEST(InsNavigator, AStoredMountingYawTurnsTheImuAttitudeNotTheVehicleHeading) {

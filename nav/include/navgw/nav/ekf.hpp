@@ -47,7 +47,8 @@
 // down from 2.0 to 1.76 deg, and a consumer unit's heading was moved by degrees. So while unaided the IMU
 // heading is a consider state of those updates (Schmidt-Kalman, kalman::fuse_scalar's gain mask): they do not
 // correct it, its covariance stays consistent. The zero-rate update still corrects it, through the heading
-// error that the gyro bias it measures has built since the last stop.
+// error that the gyro bias it measures has built since the last stop, but reads no heading from the Earth
+// rate's projection below gyrocompassing grade (update_zero_rate).
 //
 // Pure and deterministic: time comes with the IMU increments, the filter never reads a clock; predict and
 // every update are noexcept and allocation-free.
