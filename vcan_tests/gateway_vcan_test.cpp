@@ -518,8 +518,8 @@ TEST(GatewayVcan, WheelDropoutShowsInTheStatusFrame) {
       flagged_before = true;
     if (r.t_ns > last_wheels_ns && timeout && !flagged_ns) {
       flagged_ns = r.t_ns;
-      // The filter coasts on the IMU (unaided: dead_reckoning) while its accuracy lasts.
-      EXPECT_EQ(status["NAV_MODE"], 3.0) << "the filter coasting without wheels";
+      // The filter coasts on the IMU (no absolute aiding: NAV_MODE coasting, 5) while its accuracy lasts.
+      EXPECT_EQ(status["NAV_MODE"], 5.0) << "the filter coasting without wheels";
     }
   }
   ASSERT_TRUE(flagged_ns.has_value()) << "WHEELS_TIMEOUT never set";

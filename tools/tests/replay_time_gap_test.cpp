@@ -79,8 +79,9 @@ struct Case {
   bool gnss;
   bool dead_reckoning;  // navigation.mode = "dead_reckoning", else the shipped "auto" (the strapdown filter)
   // The solutions checked: those within window_s after the fault. The strapdown filter's own consistency
-  // over a long GNSS-free stretch is not this file's subject (issue #12: its heading sigma shrinks with
-  // nothing observing it, and so does its position sigma with GNSS); its first seconds after the fault are.
+  // over a long GNSS-free stretch is not this file's subject (issue #12,
+  // tools/tests/independent_drive_test.cpp and docs/accuracy.md; with GNSS its position sigma is too small
+  // for correlated receiver errors); its first seconds after the fault are.
   double window_s;
   // The 3-sigma check. Off for GNSS-aided runs: their position sigma is already too small without a fault
   // (no_fault_gnss: the error reaches 5 x 3 sigma; issue #12), which is no measure of the time rule.
