@@ -8,6 +8,12 @@ namespace {
 constexpr bool is_digit(char c) noexcept {
   return c >= '0' && c <= '9';
 }
+constexpr bool is_ident_start(char c) noexcept {
+  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_';
+}
+constexpr bool is_ident_char(char c) noexcept {
+  return is_ident_start(c) || is_digit(c);
+}
 constexpr bool is_space(char c) noexcept {
   return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
 }
@@ -111,9 +117,9 @@ DbcToken DbcLexer::scan() {
   }
   const char c = at(0);
   const bool signed_number = (c == '-' || c == '+') && (is_digit(at(1)) || (at(1) == '.' && is_digit(at(2))));
-  if (is_dbc_ident_start(c)) {
+  if (is_ident_start(c)) {
     t.kind = DbcTokenKind::kIdentifier;
-    while (more() && is_dbc_ident_char(at(0)))
+    while (more() && is_ident_char(at(0)))
       advance();
   } else if (is_digit(c) || (c == '.' && is_digit(at(1))) || signed_number) {
     t.kind = DbcTokenKind::kNumber;

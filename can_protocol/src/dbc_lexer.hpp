@@ -9,20 +9,6 @@
 
 namespace navgw::can::detail {
 
-constexpr bool is_dbc_ident_start(char c) noexcept {
-  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_';
-}
-constexpr bool is_dbc_ident_char(char c) noexcept {
-  return is_dbc_ident_start(c) || (c >= '0' && c <= '9');
-}
-// A name the lexer reads as one identifier token.
-constexpr bool is_dbc_identifier(std::string_view name) noexcept {
-  if (name.empty() || !is_dbc_ident_start(name.front())) return false;
-  for (const char c : name)
-    if (!is_dbc_ident_char(c)) return false;
-  return true;
-}
-
 struct DbcLocation {
   std::uint32_t line = 1;
   std::uint32_t column = 1;

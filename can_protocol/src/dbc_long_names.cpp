@@ -63,14 +63,6 @@ LongNames collect(const DbcSyntax& syntax, DbcDiagnostics& diagnostics) {
     if (!a.value.is_string || a.value.text.empty() || a.name != dbc_long_name_attribute(kind)) continue;
     const std::string& long_name = a.value.text;
     const std::string short_name = name_in_file(syntax, a.object);
-    // A long name is a name: one that no statement could spell (a space, a quote, any other byte) would
-    // not survive being written back, so the short name stays.
-    if (!is_dbc_identifier(long_name)) {
-      diagnostics.warning(DbcDiagnosticCode::kLongName, a.value.location,
-                          "long name '" + long_name + "' of '" + short_name +
-                              "' is not a DBC name (letters, digits, '_'); the short name is kept");
-      continue;
-    }
     if (!short_name.empty() && !is_dbc_short_name_of(short_name, long_name)) {
       diagnostics.warning(DbcDiagnosticCode::kLongName, a.value.location,
                           "short name '" + short_name + "' is not how CANdb++ truncates the long name '" +

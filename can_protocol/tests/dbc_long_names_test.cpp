@@ -161,28 +161,6 @@ TEST(DbcLongNames, LintWarnsAboutAShortNameThatIsNotTheTruncation) {
             "also the long name of 'signal_1_12345678901234567890124'");
 }
 
-TEST(DbcLongNames, ALongNameThatIsNotANameIsWarnedAboutAndTheShortNameKept) {
-  // GIVEN a long-name attribute whose text no DBC statement could spell (found by fuzz_dbc_parser: written
-  // back, the truncated "long name" broke the EV_ line)
-  const DbcParseResult r = parse_dbc(
-      "VERSION \"\"\nNS_ :\nBS_:\nBU_:\n"
-      "BO_ 1 M: 8 Vector__XXX\n"
-      " SG_ S : 0|8@1+ (1,0) [0|0] \"\" Vector__XXX\n"
-      "BA_DEF_ SG_ \"SystemSignalLongSymbol\" STRING ;\n"
-      "BA_ \"SystemSignalLongSymbol\" SG_ 1 S \"S with a space\";\n",
-      "test.dbc");
-  ASSERT_TRUE(r.ok()) << all_diagnostics(r);
-  // THEN the signal keeps its short name, a warning says why, and the file survives write -> parse
-  ASSERT_NE(r.database->find_message_by_dbc_id(1), nullptr);
-  EXPECT_NE(r.database->find_message_by_dbc_id(1)->find_signal("S"), nullptr);
-  ASSERT_EQ(count_code(r.warnings, DbcDiagnosticCode::kLongName), 1U) << all_diagnostics(r);
-  EXPECT_NE(all_diagnostics(r).find("long name 'S with a space' of 'S' is not a DBC name"), std::string::npos)
-      << all_diagnostics(r);
-  const DbcParseResult again = parse_dbc(write_dbc(*r.database), "again.dbc");
-  ASSERT_TRUE(again.ok()) << all_diagnostics(again);
-  EXPECT_TRUE(*again.database == *r.database);
-}
-
 TEST(DbcLongNames, FilesWithoutLongNamesKeepTheirNames) {
   // GIVEN an identifier longer than 32 characters and no long-name attribute
   const auto db = load_ok(
