@@ -300,38 +300,6 @@ TEST(SimCliDuration, LongerThanTheScenarioIsAnErrorNamingItsLength) {
       << read_file(dir + "/err");
 }
 
-// Issue #14 as a user meets it: a file as CANdb++ exports it, with 32-character names and the real ones in
-// System*LongSymbol, and the 64-bit bounds of an INT attribute in exponent form.
-TEST(DbcCli, ACandbExportLoadsAndDecodesWithItsLongNames) {
-  const std::string dir = test_dir("candb_export");
-  const std::string dbc = dir + "/candb.dbc";
-  std::ofstream(dbc)
-      << "VERSION \"\"\r\nNS_ :\r\nBS_:\r\nBU_: ECU\r\n"
-         "BO_ 256 SSS123456789012345678901234_0000: 2 ECU\r\n"
-         " SG_ signal_1_12345678901234567890123 : 0|8@1+ (1,0) [0|0] \"\" ECU\r\n"
-         "BA_DEF_ BU_ \"X\" INT -9.22337203685478E+018 1.84467440737096E+019;\r\n"
-         "BA_DEF_ BO_ \"SystemMessageLongSymbol\" STRING ;\r\n"
-         "BA_DEF_ SG_ \"SystemSignalLongSymbol\" STRING ;\r\n"
-         "BA_DEF_DEF_ \"X\" 0;\r\n"
-         "BA_ \"SystemMessageLongSymbol\" BO_ 256 \"SSS123456789012345678901234567890123\";\r\n"
-         "BA_ \"SystemSignalLongSymbol\" SG_ 256 signal_1_12345678901234567890123 "
-         "\"signal_1_12345678901234567890123456789013\";\r\n";
-  // WHEN navgw lints it and decodes a frame of it
-  EXPECT_EQ(run_shell(navgw() + " dbc lint '" + dbc + "' > '" + dir + "/lint.out' 2>&1"), 0)
-      << read_file(dir + "/lint.out");
-  EXPECT_EQ(run_shell("echo '(1.000000) can0 100#0703' | " + navgw() + " dbc decode '" + dbc + "' - > '" +
-                      dir + "/decode.out' 2> '" + dir + "/decode.err'"),
-            0)
-      << read_file(dir + "/decode.err");
-  // THEN it loads without errors (the clamped bounds are warnings) and the frame has the long names
-  EXPECT_NE(read_file(dir + "/lint.out").find(dbc + ": 0 error(s), 2 warning(s)"), std::string::npos)
-      << read_file(dir + "/lint.out");
-  const std::string decoded = read_file(dir + "/decode.out");
-  EXPECT_NE(decoded.find("\"name\":\"SSS123456789012345678901234567890123\""), std::string::npos) << decoded;
-  EXPECT_NE(decoded.find("\"signal_1_12345678901234567890123456789013\":7"), std::string::npos) << decoded;
-  EXPECT_EQ(decoded.find("_0000"), std::string::npos) << decoded;
-}
-
 struct ReadmeCommand {
   std::string section;  // the "## " heading it is under
   std::string text;

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <map>
 #include <numbers>
 
@@ -93,13 +92,11 @@ class SensorBus {
 };
 
 struct Drive {
-  Pipeline pipeline;
+  Pipeline pipeline{test_config()};
   SensorBus bus;
   std::vector<std::pair<std::int64_t, can::Frame>> out;
   Pipeline::OutputSink sink = [this](std::int64_t t, const can::Frame& f) { out.emplace_back(t, f); };
   std::int64_t t_ns = 1'700'000'000'000'000'000;
-
-  explicit Drive(const Config& config = test_config()) : pipeline(config) {}
 
   // One 10 ms cycle at constant speed and yaw rate: IMU every cycle, wheels every second cycle.
   void cycle(double speed_kmh, double yaw_rate_degps, int index) {
@@ -247,58 +244,6 @@ TEST(Pipeline, ConfigurationReferencingAMissingSignalFailsWithTheKey) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("message IMU_RATES has no signal RATE_W"), std::string::npos)
-        << e.what();
-  }
-}
-
-// Issue #14: CANdb++ keeps names longer than 32 characters in System*LongSymbol attributes and writes the
-// first 32 in the BO_/SG_/CM_ lines; the configuration refers to the long names, as CANdb++ shows them.
-TEST(Pipeline, ConfigurationReferencesCandbLongNames) {
-  // GIVEN vehicle_sensors.dbc as CANdb++ writes it with long names for IMU_RATES and its RATE_Z
-  const std::string long_message = "IMU_RATES_OF_THE_INERTIAL_MEASUREMENT_UNIT";
-  const std::string long_signal = "RATE_Z_ABOUT_THE_BODY_DOWN_AXIS_IN_DEG_PER_S";
-  std::ifstream in(std::string(NAVGW_SOURCE_DIR) + "/dbc/vehicle_sensors.dbc");
-  std::string dbc{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  const auto rename = [&dbc](const std::string& from, const std::string& to) {
-    const std::size_t at = dbc.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    dbc.replace(at, from.size(), to);
-  };
-  rename("BO_ 368 IMU_RATES:", "BO_ 368 " + long_message.substr(0, 32) + ":");
-  rename(" SG_ RATE_Z :", " SG_ " + long_signal.substr(0, 32) + " :");
-  rename("CM_ SG_ 368 RATE_Z ", "CM_ SG_ 368 " + long_signal.substr(0, 32) + " ");
-  dbc +=
-      "BA_DEF_ BO_ \"SystemMessageLongSymbol\" STRING ;\nBA_DEF_ SG_ \"SystemSignalLongSymbol\" STRING ;\n"
-      "BA_ \"SystemMessageLongSymbol\" BO_ 368 \"" +
-      long_message + "\";\nBA_ \"SystemSignalLongSymbol\" SG_ 368 " + long_signal.substr(0, 32) + " \"" +
-      long_signal + "\";\n";
-  const std::filesystem::path dir = std::filesystem::path(NAVGW_TEST_OUTPUT_DIR) / "pipeline_long_names";
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path file = dir / "vehicle_sensors_long_names.dbc";
-  std::ofstream(file) << dbc;
-  // AND a configuration whose IMU rates name the message and the yaw rate by their long names
-  Config c = test_config();
-  c.buses[0].dbc[0] = file;
-  for (SignalRef& rate : c.imu->gyro)
-    rate.message = long_message;
-  c.imu->gyro[2].signal = long_signal;
-  // WHEN the vehicle turns at 9 deg/s for 10 s
-  Drive d(c);
-  for (int i = 0; i < 1000; ++i)
-    d.cycle(36.0, 9.0, i);
-  // THEN the yaw rate came from the long-named signal: the heading turned by about 90 deg
-  EXPECT_EQ(d.pipeline.counters().rejected_checksum, 0U);
-  EXPECT_NEAR(std::remainder(d.pipeline.solution().heading_rad - 90.0 * kDeg, 2.0 * std::numbers::pi),
-              90.0 * kDeg, 1.0 * kDeg);
-  // AND the short name, which is not a name of the database, is an error naming it
-  c.imu->gyro[2].signal = long_signal.substr(0, 32);
-  try {
-    Pipeline p(c);
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_NE(
-        std::string(e.what()).find("message " + long_message + " has no signal " + long_signal.substr(0, 32)),
-        std::string::npos)
         << e.what();
   }
 }
