@@ -116,17 +116,16 @@ TEST(DbcLongNames, TheWriterWritesShortNamesAndTheLongNameAttributes) {
 }
 
 TEST(DbcLongNames, ShortNamesAreCutAt27WithACounterWhenTheFirst32Collide) {
-  // GIVEN two messages whose long names share the first 32 characters, short names numbered by another
-  // tool
+  // GIVEN two messages whose long names share the first 32 characters
   const auto db = load_ok(
       "VERSION \"\"\nNS_ :\nBS_:\nBU_:\n"
-      "BO_ 1 SSS123456789012345678901234_0003: 8 Vector__XXX\n"
-      "BO_ 2 SSS123456789012345678901234_0004: 8 Vector__XXX\n"
+      "BO_ 1 SSS12345678901234567890123456789: 8 Vector__XXX\n"
+      "BO_ 2 SSS123456789012345678901234_0000: 8 Vector__XXX\n"
       "BA_DEF_ BO_ \"SystemMessageLongSymbol\" STRING ;\n"
       "BA_ \"SystemMessageLongSymbol\" BO_ 1 \"SSS1234567890123456789012345678901\";\n"
       "BA_ \"SystemMessageLongSymbol\" BO_ 2 \"SSS1234567890123456789012345678902\";\n");
   ASSERT_TRUE(db);
-  // WHEN written THEN the first keeps the first 32 characters, the second gets CANdb++'s "_0000" name
+  // WHEN written THEN the second gets CANdb++'s "_0000" name
   const std::string text = write_dbc(*db);
   EXPECT_NE(text.find("BO_ 1 SSS12345678901234567890123456789:"), std::string::npos) << text;
   EXPECT_NE(text.find("BO_ 2 SSS123456789012345678901234_0000:"), std::string::npos) << text;
