@@ -7,7 +7,6 @@ add_library(can_protocol
   src/dbc_number.cpp
   src/dbc_parser.cpp
   src/dbc_builder.cpp
-  src/dbc_long_names.cpp
   src/dbc_lint.cpp
   src/dbc_writer.cpp
   src/candump.cpp
@@ -30,7 +29,6 @@ if(NAVGW_BUILD_TESTS)
       tests/dbc_errors_test.cpp
       tests/dbc_lint_test.cpp
       tests/dbc_writer_test.cpp
-      tests/dbc_long_names_test.cpp
       tests/dbc_numbers_test.cpp
       tests/dbc_fuzz_corpus_test.cpp
       tests/candump_test.cpp

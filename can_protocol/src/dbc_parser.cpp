@@ -845,7 +845,6 @@ DbcParseResult parse_dbc(std::string_view text, std::string_view file_name) {
   DbcParseResult result;
   if (diagnostics.error_count() == 0) {
     detail::DbcLocations locations;
-    detail::apply_dbc_long_names(syntax, diagnostics);
     Database database = detail::build_dbc_database(std::move(syntax), diagnostics, locations);
     detail::lint_dbc_database(database, locations, diagnostics);
     if (diagnostics.error_count() == 0)

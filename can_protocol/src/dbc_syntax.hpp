@@ -4,10 +4,8 @@
 #pragma once
 
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -185,36 +183,6 @@ struct DbcLocations {
   std::vector<std::vector<DbcLocation>> extra_transmitters;      // per message (BO_TX_BU_ nodes)
   std::vector<DbcLocation> env_vars;                             // per env var
 };
-
-// ---- CANdb++ long names (dbc_long_names.cpp) ----------------------------------------------------------
-inline constexpr std::size_t kDbcMaxShortNameLength = 32;  // CANdb++'s limit in BO_/SG_/BU_/EV_ lines
-
-// "SystemNodeLongSymbol", "SystemMessageLongSymbol", "SystemSignalLongSymbol", "SystemEnvVarLongSymbol";
-// empty for the network.
-[[nodiscard]] std::string_view dbc_long_name_attribute(RawObjectKind kind) noexcept;
-
-// True if `short_name` is a name CANdb++ gives `long_name`: its first 32 characters, or, when those were
-// taken, its first 27 followed by "_" and a four-digit number.
-[[nodiscard]] bool is_dbc_short_name_of(std::string_view short_name, std::string_view long_name) noexcept;
-
-// CANdb++'s short names for one namespace (nodes, messages, env vars, or the signals of one message), as
-// cantools makes them: the long name cut to 32 characters, and on a collision cut to 27 followed by
-// "_0000", "_0001", ... counted per 27-character prefix. Names of 32 characters or fewer are kept.
-class DbcShortNames {
- public:
-  [[nodiscard]] std::string shorten(const std::string& long_name);
-  // Marks a name written as it is (an object without a long name) as taken.
-  void reserve(const std::string& name) { used_.insert(name); }
-
- private:
-  std::set<std::string, std::less<>> used_;
-  std::map<std::string, unsigned, std::less<>> next_index_;
-};
-
-// Renames every object that has a long-name BA_ (with a string value) to its long name, in its own
-// statement and in every statement that refers to it by its short name; warns (kLongName) where the short
-// name is not CANdb++'s truncation or two objects share a long name.
-void apply_dbc_long_names(DbcSyntax& syntax, DbcDiagnostics& diagnostics);
 
 // The syntax pass: fills `out`, reporting to `diagnostics`.
 void parse_dbc_syntax(std::string_view text, DbcSyntax& out, DbcDiagnostics& diagnostics);

@@ -3,9 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
-#include <map>
 #include <string_view>
-#include <variant>
 
 #include "dbc_syntax.hpp"
 
@@ -24,7 +22,7 @@ namespace {
 
 class Writer {
  public:
-  explicit Writer(const Database& db) : db_(db) { shorten_long_names(); }
+  explicit Writer(const Database& db) : db_(db) {}
 
   std::string run() {
     header();
@@ -61,70 +59,7 @@ class Writer {
     }
     out_ += '"';
   }
-  // ---- names: CANdb++ writes at most 32 characters wherever an object is named; an object whose
-  // long-name attribute holds its name is written with the short name CANdb++ gives it (and the BA_ with
-  // the long one), so that tools reading only the short names see what they would see in CANdb++'s files.
-  using NameMap = std::map<std::string, std::string, std::less<>>;
-
-  static bool has_long_name(const std::vector<Attribute>& attributes, detail::RawObjectKind kind,
-                            const std::string& name) {
-    const Attribute* a = find_attribute(attributes, detail::dbc_long_name_attribute(kind));
-    const auto* value = a == nullptr ? nullptr : std::get_if<std::string>(&a->value);
-    return value != nullptr && *value == name;
-  }
-
-  // One namespace: names without a long name first, so that a shortened name never takes theirs.
-  template <typename Object, typename Name, typename Attributes>
-  static NameMap shorten(const std::vector<Object>& objects, detail::RawObjectKind kind, Name name_of,
-                         Attributes attributes_of) {
-    detail::DbcShortNames names;
-    NameMap out;
-    for (const Object& o : objects)
-      if (!has_long_name(attributes_of(o), kind, name_of(o))) names.reserve(name_of(o));
-    for (const Object& o : objects)
-      if (has_long_name(attributes_of(o), kind, name_of(o)))
-        out.emplace(name_of(o), names.shorten(name_of(o)));
-    return out;
-  }
-
-  void shorten_long_names() {
-    using detail::RawObjectKind;
-    node_names_ = shorten(
-        db_.nodes(), RawObjectKind::kNode, [](const Node& n) -> const std::string& { return n.name; },
-        [](const Node& n) -> const auto& { return n.attributes; });
-    message_names_ = shorten(
-        db_.messages(), RawObjectKind::kMessage,
-        [](const Message& m) -> const std::string& { return m.name(); },
-        [](const Message& m) -> const auto& { return m.attributes(); });
-    for (const Message& m : db_.messages()) {
-      signal_names_.push_back(shorten(
-          m.signals(), RawObjectKind::kSignal, [](const Signal& sg) -> const std::string& { return sg.name; },
-          [](const Signal& sg) -> const auto& { return sg.attributes; }));
-    }
-    env_var_names_ = shorten(
-        db_.env_vars(), RawObjectKind::kEnvVar,
-        [](const EnvironmentVariable& e) -> const std::string& { return e.name; },
-        [](const EnvironmentVariable& e) -> const auto& { return e.attributes; });
-  }
-
-  static const std::string& written(const NameMap& names, const std::string& name) {
-    const auto it = names.find(name);
-    return it == names.end() ? name : it->second;
-  }
-  const std::string& node_name(const std::string& name) const { return written(node_names_, name); }
-  const std::string& env_var_name(const std::string& name) const { return written(env_var_names_, name); }
-  const std::string& message_name(const Message& m) const { return written(message_names_, m.name()); }
-  const std::string& signal_name(const Message& m, const std::string& name) const {
-    return written(signal_names_[static_cast<std::size_t>(&m - db_.messages().data())], name);
-  }
-  const std::string& signal_name(std::uint32_t message_dbc_id, const std::string& name) const {
-    const Message* m = db_.find_message_by_dbc_id(message_dbc_id);
-    return m == nullptr ? name : signal_name(*m, name);
-  }
-
-  void node_or_none(const std::string& node) {
-    put(node.empty() ? kDbcNoNode : std::string_view(node_name(node)));
-  }
+  void node_or_none(const std::string& node) { put(node.empty() ? kDbcNoNode : std::string_view(node)); }
   void node_list(const std::vector<std::string>& nodes) {
     if (nodes.empty()) {
       put(kDbcNoNode);
@@ -132,7 +67,7 @@ class Writer {
     }
     for (std::size_t i = 0; i < nodes.size(); ++i) {
       if (i > 0) put(",");
-      put(node_name(nodes[i]));
+      put(nodes[i]);
     }
   }
   void values(const std::vector<ValueDescription>& list) {
@@ -166,7 +101,7 @@ class Writer {
     put("\n\nBU_:");
     for (const Node& n : db_.nodes()) {
       put(" ");
-      put(node_name(n.name));
+      put(n.name);
     }
     put("\n\n");
     for (const ValueTable& t : db_.value_tables()) {
@@ -188,7 +123,7 @@ class Writer {
     put("BO_ ");
     integer(m.dbc_id());
     put(" ");
-    put(message_name(m));
+    put(m.name());
     put(": ");
     integer(m.length());
     put(" ");
@@ -196,7 +131,7 @@ class Writer {
     put("\n");
     for (const Signal& s : m.signals()) {
       put(" SG_ ");
-      put(signal_name(m, s.name));
+      put(s.name);
       put(" ");
       if (const std::string ind = mux_indicator(s); !ind.empty()) {
         put(ind);
@@ -236,7 +171,7 @@ class Writer {
   void env_vars() {
     for (const EnvironmentVariable& e : db_.env_vars()) {
       put("\nEV_ ");
-      put(env_var_name(e.name));
+      put(e.name);
       put(": ");
       integer(static_cast<unsigned>(e.type));
       put(" [");
@@ -260,7 +195,7 @@ class Writer {
     for (const EnvironmentVariable& e : db_.env_vars()) {
       if (!e.data_size) continue;
       put("ENVVAR_DATA_ ");
-      put(env_var_name(e.name));
+      put(e.name);
       put(": ");
       integer(*e.data_size);
       put(";\n");
@@ -277,7 +212,7 @@ class Writer {
     for (const Node& n : db_.nodes()) {
       if (n.comment.empty()) continue;
       put("CM_ BU_ ");
-      put(node_name(n.name));
+      put(n.name);
       put(" ");
       str(n.comment);
       put(";\n");
@@ -295,7 +230,7 @@ class Writer {
         put("CM_ SG_ ");
         integer(m.dbc_id());
         put(" ");
-        put(signal_name(m, s.name));
+        put(s.name);
         put(" ");
         str(s.comment);
         put(";\n");
@@ -304,7 +239,7 @@ class Writer {
     for (const EnvironmentVariable& e : db_.env_vars()) {
       if (e.comment.empty()) continue;
       put("CM_ EV_ ");
-      put(env_var_name(e.name));
+      put(e.name);
       put(" ");
       str(e.comment);
       put(";\n");
@@ -420,34 +355,33 @@ class Writer {
   void attribute_values() {
     explicit_values(db_.attributes(), AttributeObjectType::kNetwork, "");
     for (const Node& n : db_.nodes())
-      explicit_values(n.attributes, AttributeObjectType::kNode, "BU_ " + node_name(n.name) + " ");
+      explicit_values(n.attributes, AttributeObjectType::kNode, "BU_ " + n.name + " ");
     for (const Message& m : db_.messages()) {
       const std::string id = std::to_string(m.dbc_id());
       explicit_values(m.attributes(), AttributeObjectType::kMessage, "BO_ " + id + " ");
       for (const Signal& s : m.signals()) {
-        explicit_values(s.attributes, AttributeObjectType::kSignal,
-                        "SG_ " + id + " " + signal_name(m, s.name) + " ");
+        explicit_values(s.attributes, AttributeObjectType::kSignal, "SG_ " + id + " " + s.name + " ");
       }
     }
     for (const EnvironmentVariable& e : db_.env_vars()) {
-      explicit_values(e.attributes, AttributeObjectType::kEnvVar, "EV_ " + env_var_name(e.name) + " ");
+      explicit_values(e.attributes, AttributeObjectType::kEnvVar, "EV_ " + e.name + " ");
     }
     for (const RelationAttribute& r : db_.relation_attributes()) {
       put("BA_REL_ ");
       str(r.name);
       put(" ");
       put(object_keyword(r.object_type));
-      put(node_name(r.node));
+      put(r.node);
       put(" ");
       switch (r.object_type) {
         case AttributeObjectType::kNodeSignal:
           put("SG_ ");
           integer(r.message_dbc_id);
           put(" ");
-          put(signal_name(r.message_dbc_id, r.signal));
+          put(r.signal);
           break;
         case AttributeObjectType::kNodeEnvVar:
-          put(env_var_name(r.env_var));
+          put(r.env_var);
           break;
         default:
           integer(r.message_dbc_id);
@@ -466,14 +400,14 @@ class Writer {
         put("VAL_ ");
         integer(m.dbc_id());
         put(" ");
-        put(signal_name(m, s.name));
+        put(s.name);
         values(s.value_descriptions);
       }
     }
     for (const EnvironmentVariable& e : db_.env_vars()) {
       if (e.value_descriptions.empty()) continue;
       put("VAL_ ");
-      put(env_var_name(e.name));
+      put(e.name);
       values(e.value_descriptions);
     }
   }
@@ -490,7 +424,7 @@ class Writer {
         put(" :");
         for (const std::string& s : g.signal_names) {
           put(" ");
-          put(signal_name(m, s));
+          put(s);
         }
         put(";\n");
       }
@@ -504,7 +438,7 @@ class Writer {
         put("SIG_VALTYPE_ ");
         integer(m.dbc_id());
         put(" ");
-        put(signal_name(m, s.name));
+        put(s.name);
         put(s.value_type == SignalValueType::kFloat32 ? " : 1;\n" : " : 2;\n");
       }
     }
@@ -523,9 +457,9 @@ class Writer {
         put("SG_MUL_VAL_ ");
         integer(m.dbc_id());
         put(" ");
-        put(signal_name(m, s.name));
+        put(s.name);
         put(" ");
-        put(signal_name(m, c.switch_name));
+        put(c.switch_name);
         for (std::size_t i = 0; i < c.ranges.size(); ++i) {
           put(i == 0 ? " " : ", ");
           integer(c.ranges[i].first);
@@ -539,10 +473,6 @@ class Writer {
 
   const Database& db_;
   std::string out_;
-  NameMap node_names_;  // long name -> short name, for the objects written with a short name
-  NameMap message_names_;
-  std::vector<NameMap> signal_names_;  // per message index
-  NameMap env_var_names_;
 };
 
 }  // namespace

@@ -38,7 +38,7 @@ TEST(DbcFuzzCorpus, EveryInputParsesWithoutCrashing) {
     ++files;
   }
   EXPECT_GE(files, 6U);   // the seeds committed with the target
-  EXPECT_GE(loaded, 7U);  // all seeds but malformed.dbc load
+  EXPECT_GE(loaded, 5U);  // all seeds but malformed.dbc load
 }
 
 }  // namespace

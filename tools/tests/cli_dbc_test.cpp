@@ -240,47 +240,6 @@ TEST(DbcDecode, DecodeLogReportsBadLinesWithTheirLineNumbers) {
   EXPECT_THAT(read_all(err), testing::StartsWith("x.log:2:"));
 }
 
-TEST(DbcDecode, CandbLongNamesAreTheNamesDecodedAndDumped) {
-  // GIVEN a DBC file as CANdb++ writes it: 32-character names, the real ones in System*LongSymbol
-  const std::filesystem::path dir(NAVGW_TEST_OUTPUT_DIR);
-  std::filesystem::create_directories(dir);
-  const std::string dbc = (dir / "long_names.dbc").string();
-  std::ofstream(dbc) << "VERSION \"\"\nNS_ :\nBS_:\nBU_: ECU\n"
-                        "BO_ 256 SSS123456789012345678901234_0000: 2 ECU\n"
-                        " SG_ signal_1_12345678901234567890123 : 0|8@1+ (1,0) [0|0] \"\" ECU\n"
-                        " SG_ GEAR : 8|8@1+ (1,0) [0|0] \"\" ECU\n"
-                        "VAL_ 256 signal_1_12345678901234567890123 7 \"seven\" ;\n"
-                        "BA_DEF_ BO_ \"SystemMessageLongSymbol\" STRING ;\n"
-                        "BA_DEF_ SG_ \"SystemSignalLongSymbol\" STRING ;\n"
-                        "BA_ \"SystemMessageLongSymbol\" BO_ 256 \"SSS123456789012345678901234567890123\";\n"
-                        "BA_ \"SystemSignalLongSymbol\" SG_ 256 signal_1_12345678901234567890123 "
-                        "\"signal_1_12345678901234567890123456789013\";\n";
-  const std::shared_ptr<const can::Database> db = load_dbc_or_throw(dbc);
-  FrameDecoder decoder({{dbc, "", db}}, DecodeOptions{});
-  std::istringstream in("(1.000000) can0 100#0703\n");
-  std::FILE* out = std::tmpfile();
-  ASSERT_NE(out, nullptr);
-  // WHEN a candump line is decoded
-  const DecodeSummary s = decode_log(in, "x.log", decoder, out, stderr, true);
-  EXPECT_EQ(s.decoded, 1U);
-  std::rewind(out);
-  std::string text;
-  for (int c = std::fgetc(out); c != EOF; c = std::fgetc(out))
-    text += static_cast<char>(c);
-  std::fclose(out);
-  // THEN the output names the message and the signal by their long names
-  EXPECT_EQ(text, R"({"t":1.000000,"bus":"can0","id":256,"extended":false,)"
-                  R"("name":"SSS123456789012345678901234567890123",)"
-                  R"("signals":{"signal_1_12345678901234567890123456789013":7,"GEAR":3},)"
-                  R"("labels":{"signal_1_12345678901234567890123456789013":"seven"}})"
-                  "\n");
-  // AND so does the dump
-  const std::string dump = dump_database(*db);
-  EXPECT_THAT(dump, HasSubstr("SSS123456789012345678901234567890123"));
-  EXPECT_THAT(dump, HasSubstr("signal_1_12345678901234567890123456789013"));
-  EXPECT_THAT(dump, Not(HasSubstr("SSS123456789012345678901234_0000")));
-}
-
 // ---------------------------------------------------------------------------------------------------------
 // encode
 

@@ -50,7 +50,6 @@ enum class DbcDiagnosticCode : std::uint8_t {
   kRangeOutsideRaw,      // [min|max] not representable by the raw bits, or min > max
   kAttributeRange,       // an attribute value outside its definition's bounds or ENUM labels
   kFrameFormat,          // length not a CAN FD length, or VFrameFormat contradicting the id / length
-  kLongName,  // a short name that is not CANdb++'s truncation of its long name, or a shared long name
 };
 
 inline constexpr std::size_t kMaxDbcErrors = 50;
