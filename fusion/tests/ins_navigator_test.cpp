@@ -46,6 +46,26 @@ void feed_imu_and_wheels(Navigator& navigator, const nav::SimEpoch& e) {
   }
 }
 
+// Appends a stop of stop_s, then a turn of angle_rad (radius_m) at speed_mps and a straight of straight_m.
+void add_stop_and_turn(nav::TrajectorySpec& spec, double stop_s, double speed_mps, double radius_m,
+                       double angle_rad, double straight_m) {
+  spec.segments.push_back(nav::SpeedSegment{0.0, 2.0});
+  spec.segments.push_back(nav::StopSegment{stop_s, false});
+  spec.segments.push_back(nav::SpeedSegment{speed_mps, 1.5});
+  spec.segments.push_back(nav::TurnSegment{nav::TurnDirection::kLeft, radius_m, angle_rad, 1.0});
+  spec.segments.push_back(nav::StraightSegment{straight_m, 0.0});
+}
+
+// The exact start of `spec`, its geometry and the baro: no GNSS or magnetometer.
+InsNavigatorConfig unaided_config(const nav::TrajectorySpec& spec) {
+  InsNavigatorConfig config;
+  config.common.odometry.geometry = spec.vehicle.geometry;
+  config.common.initial_position = spec.start.pos;
+  config.common.initial_heading_rad = spec.start.heading_rad;
+  config.common.has_baro = true;
+  return config;
+}
+
 TEST(InsNavigator, AlignsThenNavigatesWithGnssAndFillsEverySolutionField) {
   // GIVEN an industrial IMU, wheels, baro and 10 Hz GNSS from the simulator (seed 5), heading configured
   const nav::TrajectorySpec spec = drive();
@@ -219,11 +239,7 @@ TEST(InsNavigator, LateGnssWithItsAgeCalibratesTheOdometerAsGnssOnTime) {
 // it by 0.1 deg and took its sigma from 2.0 to 1.76 deg); its sigma does not shrink either.
 TEST(InsNavigator, WithAPerfectImuAndNoAbsoluteAidingTheExactHeadingDoesNotMove) {
   nav::TrajectorySpec spec = drive();
-  spec.segments.push_back(nav::SpeedSegment{0.0, 2.0});
-  spec.segments.push_back(nav::StopSegment{10.0, false});
-  spec.segments.push_back(nav::SpeedSegment{10.0, 2.0});
-  spec.segments.push_back(nav::TurnSegment{nav::TurnDirection::kLeft, 20.0, 180.0 * kDegToRad, 1.0});
-  spec.segments.push_back(nav::StraightSegment{300.0, 0.0});
+  add_stop_and_turn(spec, 10.0, 10.0, 20.0, 180.0 * kDegToRad, 300.0);
   nav::TrajectoryBuildResult built = nav::SegmentTrajectory::build(spec);
   ASSERT_TRUE(built.ok());
   nav::TrajectorySampler sampler(*built.trajectory);
@@ -233,12 +249,8 @@ TEST(InsNavigator, WithAPerfectImuAndNoAbsoluteAidingTheExactHeadingDoesNotMove)
   sc.imu.gyro_g_sensitivity_sigma = 0.0;
   nav::VehicleSimulator sim(sampler, sc, 11);
 
-  InsNavigatorConfig config;
-  config.common.odometry.geometry = spec.vehicle.geometry;
-  config.common.initial_position = spec.start.pos;
-  config.common.initial_heading_rad = spec.start.heading_rad;
+  InsNavigatorConfig config = unaided_config(spec);
   config.common.initial_heading_sigma_rad = 2.0 * kDegToRad;
-  config.common.has_baro = true;
   InsNavigator navigator(config);
 
   nav::SimEpoch e;
@@ -276,13 +288,8 @@ TEST(InsNavigator, WithAPerfectImuAndNoAbsoluteAidingTheExactHeadingDoesNotMove)
 // updates after the first stop all three checks fail).
 TEST(InsNavigator, TheZGyroBiasIsPinnedAgainAtEveryStop) {
   nav::TrajectorySpec spec = drive();
-  for (int stop = 0; stop < 3; ++stop) {
-    spec.segments.push_back(nav::SpeedSegment{0.0, 2.0});
-    spec.segments.push_back(nav::StopSegment{15.0, false});
-    spec.segments.push_back(nav::SpeedSegment{12.0, 1.5});
-    spec.segments.push_back(nav::TurnSegment{nav::TurnDirection::kLeft, 25.0, 90.0 * kDegToRad, 1.0});
-    spec.segments.push_back(nav::StraightSegment{600.0, 0.0});
-  }
+  for (int stop = 0; stop < 3; ++stop)
+    add_stop_and_turn(spec, 15.0, 12.0, 25.0, 90.0 * kDegToRad, 600.0);
   nav::TrajectoryBuildResult built = nav::SegmentTrajectory::build(spec);
   ASSERT_TRUE(built.ok());
   nav::TrajectorySampler sampler(*built.trajectory);
@@ -291,11 +298,7 @@ TEST(InsNavigator, TheZGyroBiasIsPinnedAgainAtEveryStop) {
   sc.imu.gyro_g_sensitivity_sigma = 0.0;
   nav::VehicleSimulator sim(sampler, sc, 3);
 
-  InsNavigatorConfig config;
-  config.common.odometry.geometry = spec.vehicle.geometry;
-  config.common.initial_position = spec.start.pos;
-  config.common.initial_heading_rad = spec.start.heading_rad;
-  config.common.has_baro = true;
+  InsNavigatorConfig config = unaided_config(spec);
   const nav::ImuSensorConfig grade = nav::imu_grade_config(nav::ImuGrade::kIndustrial);
   config.ekf.process = nav::process_noise_from_imu(grade, 1.0);
   config.ekf.initial = nav::initial_sigma_from_imu(grade);

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "log_drive.hpp"
 #include "navgw/can/candump.hpp"
 #include "navgw/gateway/config.hpp"
 #include "navgw/gateway/pipeline.hpp"
@@ -36,14 +37,9 @@ constexpr double kRestSpeedMps = 0.05;     // truth speed below which the vehicl
 constexpr double kMovingSpeedMps = 1.0;    // ... above which a heading error counts
 constexpr double kStepResolutionM = 0.05;  // below any accuracy model's resolution: a wheel tick
 
-struct Drive {
-  std::vector<can::TimedFrame> frames;
-  std::vector<TrajectoryPoint> truth;
-};
-
 // The drive's frames, encoded once per process (ctest runs the cases in parallel processes).
-const Drive& drive() {
-  static const Drive d = [] {
+const test::LogDrive& drive() {
+  static const test::LogDrive d = [] {
     const std::string data = std::string(NAVGW_TESTDATA) + "/independent_drive/";
     const std::string dir = std::string(NAVGW_TEST_OUTPUT_DIR) + "/independent_" + std::to_string(::getpid());
     std::filesystem::create_directories(dir);
@@ -80,13 +76,7 @@ const Drive& drive() {
       command += " '" + log + "'";
     command += " --out '" + merged + "' 2>/dev/null";
     EXPECT_EQ(std::system(command.c_str()), 0) << command;
-    Drive out;
-    std::ifstream in(merged);
-    can::CandumpReader reader(in);
-    can::CandumpRecord rec;
-    while (reader.next(rec) == can::ReadResult::kRecord)
-      out.frames.push_back({rec.t_ns, rec.frame});
-    out.truth = load_trajectory_csv(data + "truth.csv").points;
+    test::LogDrive out = test::load_log_drive(merged, data + "truth.csv");
     std::filesystem::remove_all(dir);
     return out;
   }();

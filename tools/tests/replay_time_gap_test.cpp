@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "log_drive.hpp"
 #include "navgw/can/candump.hpp"
 #include "navgw/gateway/config.hpp"
 #include "navgw/gateway/pipeline.hpp"
@@ -33,15 +34,10 @@ constexpr double kBackwardSettleS = 0.05;
 // start has sigma 0).
 constexpr double kResolutionM = 0.05;
 
-struct Drive {
-  std::vector<can::TimedFrame> frames;
-  std::vector<TrajectoryPoint> truth;
-};
-
 // Three minutes of the urban drive (a 20 s stop, then streets) with GNSS, consumer IMU, seed 7: simulated
 // once for every case of this file.
-const Drive& drive() {
-  static const Drive d = [] {
+const test::LogDrive& drive() {
+  static const test::LogDrive d = [] {
     const std::string dir = NAVGW_TEST_OUTPUT_DIR;
     // One pair of files per process: ctest runs the cases in parallel processes.
     const std::string stem = dir + "/gap_drive_" + std::to_string(::getpid());
@@ -53,13 +49,7 @@ const Drive& drive() {
                                 NAVGW_SOURCE_DIR + "/dbc/vehicle_sensors.dbc' --out-log '" + log +
                                 "' --truth '" + truth + "' 2>/dev/null";
     EXPECT_EQ(std::system(command.c_str()), 0) << command;
-    Drive out;
-    std::ifstream in(log);
-    can::CandumpReader reader(in);
-    can::CandumpRecord rec;
-    while (reader.next(rec) == can::ReadResult::kRecord)
-      out.frames.push_back({rec.t_ns, rec.frame});
-    out.truth = load_trajectory_csv(truth).points;
+    test::LogDrive out = test::load_log_drive(log, truth);
     std::filesystem::remove(log);
     std::filesystem::remove(truth);
     return out;
